@@ -1,0 +1,103 @@
+"""Loading a case: TOML file or built-in name, ``--set`` overrides, and
+messages that name the key, the value and what is allowed."""
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from ..errors import DumpflowError
+from .schema import Case
+
+DEFAULT_CASE = "hopper-dem"  # the coupled hopper case replaces it when the fluid exists
+BUILTIN_DIR = Path(__file__).resolve().parent.parent / "cases"
+
+
+def builtin_cases() -> dict[str, Path]:
+    return {p.stem.replace("_", "-"): p for p in sorted(BUILTIN_DIR.glob("*.toml"))}
+
+
+def read_case_dict(case: str | Path | None) -> tuple[dict, str]:
+    """The raw case table and its source, from a built-in name or a TOML path."""
+    cases = builtin_cases()
+    if case is None:
+        case = DEFAULT_CASE
+    key = str(case)
+    if key in cases:
+        path = cases[key]
+    else:
+        path = Path(key)
+        if path.suffix != ".toml" and not path.exists():
+            raise DumpflowError(f"unknown case '{key}': not a built-in case ({', '.join(cases)}) "
+                                "and not a .toml file")
+        if not path.is_file():
+            raise DumpflowError(f"case file '{path}' does not exist")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise DumpflowError(f"cannot read case file '{path}': {e.strerror}") from None
+    try:
+        return tomllib.loads(text), str(path)
+    except tomllib.TOMLDecodeError as e:
+        raise DumpflowError(f"case file '{path}' is not valid TOML: {e}") from None
+
+
+def parse_override(item: str) -> tuple[list[str], object]:
+    """``a.b.c=value`` -> (['a','b','c'], value); the value is read as TOML
+    (numbers, booleans, strings, lists, inline tables), bare words as strings."""
+    if "=" not in item:
+        raise DumpflowError(f"--set '{item}': expected key=value, e.g. --set time.end=0.5")
+    key, raw = item.split("=", 1)
+    key = key.strip()
+    if not key or any(not part for part in key.split(".")):
+        raise DumpflowError(f"--set '{item}': the key '{key}' is not a dotted key like dem.dt")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key.split("."), value
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    for item in overrides or []:
+        path, value = parse_override(item)
+        node = data
+        for part in path[:-1]:
+            nxt = node.get(part)
+            if nxt is None:
+                nxt = node[part] = {}
+            if not isinstance(nxt, dict):
+                raise DumpflowError(f"--set '{item}': '{part}' is a value, not a section")
+            node = nxt
+        node[path[-1]] = value
+    return data
+
+
+def _format_errors(err: ValidationError, source: str) -> str:
+    lines = [f"invalid case ({source}):"]
+    for e in err.errors():
+        loc = ".".join(str(x) for x in e["loc"] if not (isinstance(x, str) and x in
+                                                       ("plane", "segment", "polygon", "box", "linear",
+                                                        "hertz-mindlin", "none", "constant-torque")))
+        msg = e["msg"]
+        if e["type"] == "extra_forbidden":
+            msg = "unknown key (check its spelling; see 'dumpflow check' for the valid keys)"
+        got = e.get("input")
+        shown = "" if e["type"] in ("missing",) or isinstance(got, dict) else f" (got {got!r})"
+        lines.append(f"  {loc or '<case>'}: {msg}{shown}")
+    return "\n".join(lines)
+
+
+def load_case(case: str | Path | None = None, overrides: list[str] | None = None) -> Case:
+    """The validated case, from a built-in name or a TOML path, with overrides."""
+    data, source = read_case_dict(case)
+    data = apply_overrides(data, overrides or [])
+    return validate_case(data, source)
+
+
+def validate_case(data: dict, source: str = "<dict>") -> Case:
+    try:
+        return Case.model_validate(data)
+    except ValidationError as e:
+        raise DumpflowError(_format_errors(e, source)) from None

@@ -1,0 +1,118 @@
+"""The case schema: what a case TOML may contain.
+
+The keys are the keyword names of the objects they build (contact laws,
+walls, insertion, fixed-particle lines are those objects themselves), so
+this schema is the reference documentation of a case.  All lengths in
+metres, times in seconds, densities in kg/m^3.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..particles.contact_laws import HertzMindlin, LinearSpringDashpot
+from ..particles.fixed import FixedParticleLine
+from ..particles.insertion import RandomFill
+from ..particles.tangential import ConstantRollingTorque, NoRollingResistance
+from ..particles.walls import Wall
+
+Vec3 = tuple[float, float, float]
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Domain(_Section):
+    """The box that holds the simulation [m]; a particle that leaves it is lost.
+    In 2D the z extent is zero (a flat axis)."""
+
+    lower: Vec3
+    upper: Vec3
+
+    @model_validator(mode="after")
+    def _order(self):
+        for a, lo, hi in zip("xyz", self.lower, self.upper):
+            if hi < lo:
+                raise ValueError(f"upper {a} = {hi} is below lower {a} = {lo}")
+        return self
+
+
+class Particles(_Section):
+    """The mobile particles: ``count`` spheres of one ``diameter`` and ``density``."""
+
+    count: int = Field(..., gt=0, description="number of mobile spheres [-]")
+    diameter: float = Field(..., gt=0, description="sphere diameter [m]")
+    density: float = Field(..., gt=0, description="sphere density [kg/m^3]")
+    insertion: RandomFill
+
+
+ContactSpec = Annotated[LinearSpringDashpot | HertzMindlin, Field(discriminator="law")]
+RollingSpec = Annotated[NoRollingResistance | ConstantRollingTorque, Field(discriminator="law")]
+
+
+class DEM(_Section):
+    """Discrete element method settings."""
+
+    contact: ContactSpec = Field(default_factory=LinearSpringDashpot)
+    rolling: RollingSpec = Field(default_factory=NoRollingResistance)
+    dt: float | Literal["auto"] = Field("auto", description="DEM time step [s], or 'auto' for the stable limit")
+    safety: float = Field(0.25, gt=0, le=1, description="fraction of the single-contact stability bound used [-]")
+    steps_per_contact: float = Field(20.0, ge=5, description="steps that must resolve the contact period [-]")
+    skin: float | None = Field(None, gt=0, description="Verlet-list skin [m]; default 0.1 x the largest diameter")
+    v_ref: float = Field(2.0, gt=0, description="impact speed that linearises a nonlinear law for the step [m/s]")
+    v_max: float = Field(100.0, gt=0, description="a particle faster than this stops the run as diverged [m/s]")
+
+
+class Time(_Section):
+    end: float = Field(..., gt=0, description="simulated time after release [s]")
+    output_interval: float = Field(0.01, gt=0, description="time between rows of timeseries.csv [s]")
+
+
+class Settle(_Section):
+    """Preparation before t = 0: let the inserted particles come to rest with
+    the walls named in ``release_walls`` in place, then remove those walls."""
+
+    enabled: bool = False
+    max_time: float = Field(3.0, gt=0, description="longest settling time [s]")
+    kinetic_energy_ratio: float = Field(1e-6, gt=0, lt=1,
+                                        description="at rest when KE < this x the peak KE [-]")
+    release_walls: list[str] = Field(default_factory=lambda: ["gate"])
+
+
+class Deposit(_Section):
+    """How the deposit is measured (SPEC §4): width where the bed is at least
+    ``min_thickness`` thick, height = its greatest thickness, on x bins of ``bin_width``."""
+
+    floor_y: float = 0.0
+    bin_width: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
+    min_thickness: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
+
+
+class Case(_Section):
+    """A dumpflow case."""
+
+    name: str = "case"
+    description: str = ""
+    dimension: Literal[2, 3] = 3
+    gravity: Vec3 = (0.0, -9.81, 0.0)
+    domain: Domain
+    particles: Particles
+    fixed_particles: list[FixedParticleLine] = Field(default_factory=list)
+    walls: list[Wall] = Field(default_factory=list)
+    dem: DEM = Field(default_factory=DEM)
+    time: Time
+    settle: Settle = Field(default_factory=Settle)
+    deposit: Deposit | None = None
+    metrics: list[Literal["bed", "deposit"]] = Field(default_factory=list,
+                                                     description="extra results in summary.json")
+
+    @model_validator(mode="after")
+    def _flat(self):
+        flat = self.domain.upper[2] == self.domain.lower[2]
+        if self.dimension == 2 and not flat:
+            raise ValueError("dimension = 2 needs a flat domain: domain.lower z == domain.upper z")
+        if self.dimension == 3 and flat:
+            raise ValueError("dimension = 3 needs a domain of non-zero z extent (or set dimension = 2)")
+        return self

@@ -1,0 +1,127 @@
+"""The ``dumpflow`` command: run | check | cases.
+
+Every user mistake ends in one message on stderr and exit status 2; a run
+that diverges exits 3, an interrupted run 130 (outputs written up to then).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import DumpflowError, SimulationDiverged
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="dumpflow", description="Particles dumped into water: DEM + free-surface flow.")
+    ap.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = ap.add_subparsers(dest="command")
+
+    r = sub.add_parser("run", help="run a case (default: the paper's hopper experiment)",
+                       description="Run a built-in case or a case TOML file and write its outputs.")
+    r.add_argument("case", nargs="?", default=None, help="built-in case name or path to a .toml file")
+    r.add_argument("--out", default=None, help="output folder (default: runs/CASE)")
+    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a case key, e.g. --set time.end=0.5 (repeatable; values are TOML)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar or log lines")
+
+    c = sub.add_parser("check", help="print the resolved case and derived numbers",
+                       description="Validate a case and print it with every default filled in, plus the "
+                                   "derived numbers: DEM time step and what limits it, counts, memory.")
+    c.add_argument("case", nargs="?", default=None)
+    c.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    c.add_argument("--json", action="store_true", help="machine-readable output")
+
+    sub.add_parser("cases", help="list the built-in cases", description="List the built-in cases, one per line.")
+    return ap
+
+
+def _cmd_cases() -> int:
+    from .case.loading import DEFAULT_CASE, builtin_cases, read_case_dict
+    for name, path in builtin_cases().items():
+        data, _ = read_case_dict(str(path))
+        mark = " (default)" if name == DEFAULT_CASE else ""
+        print(f"{name:<14}{data.get('description', '')}{mark}")
+    return 0
+
+
+def _cmd_check(args) -> int:
+    from .api import check
+    from .output.files import _drop_none
+    import tomli_w
+    res = check(args.case, args.overrides)
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    print("# resolved case (every default filled in)")
+    print(tomli_w.dumps(_drop_none(res["case"])))
+    d = res["derived"]
+    print("# derived numbers")
+    print(f"mobile particles      {d['mobile_particles']}")
+    print(f"fixed particles       {d['fixed_particles']}")
+    print(f"DEM time step         {d['dem_dt_s']:.4g} s ({'auto' if d['dem_dt_auto'] else 'set by the case'})")
+    print(f"  limit               {d['dem_dt_limit_s']:.4g} s, set by {d['dem_dt_limited_by']}")
+    print(f"  stability bound     {d['dem_dt_stability_bound_s']:.4g} s (single contact) x safety {d['dem_dt_safety']}")
+    print(f"  contact period      {d['contact_period_s']:.4g} s -> resolution limit {d['dem_dt_resolution_s']:.4g} s")
+    print(f"  damping ratios      normal {d['damping_ratio_normal']:.2f}, tangential {d['damping_ratio_tangential']:.2f}")
+    print(f"DEM steps             {d['dem_steps']} ({d['particle_steps']:.3g} particle-steps)")
+    print(f"neighbour cells       {d['neighbor_cells']} (skin {d['neighbor_skin_m']:.3g} m)")
+    print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from .case import build_model, load_case
+    from .simulation import Interrupted, Simulation
+    case = load_case(args.case, args.overrides)
+    out = Path(args.out) if args.out else Path("runs") / case.name
+    if out.exists() and not out.is_dir():
+        raise DumpflowError(f"--out {out}: exists and is not a folder")
+    model = build_model(case)
+    print(f"[dumpflow] {case.name}: {model.particles.n_mobile} particles, DEM dt {model.dt:.3g} s, "
+          f"t_end {case.time.end:g} s -> {out}", file=sys.stderr)
+    sim = Simulation(case, model, out, progress=not args.no_progress)
+    try:
+        s = sim.run()
+    except Interrupted:
+        print(f"dumpflow: interrupted; outputs up to t = {model.time:.4g} s are in {out}", file=sys.stderr)
+        return 130
+    keys = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
+            "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit"]
+    for k in keys:
+        if k in s and s[k] is not None:
+            v = s[k]
+            print(f"{k:<22}{v:.6g}" if isinstance(v, float) else f"{k:<22}{v}")
+    print(f"outputs in {out}/ (summary.json, timeseries.csv, case.toml, particles_final.csv)")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = _parser()
+    args = ap.parse_args(argv)
+    if args.version:
+        from . import __version__
+        print(__version__)
+        return 0
+    if args.command is None:
+        args = ap.parse_args(["run"] + (argv or []))
+    try:
+        if args.command == "cases":
+            return _cmd_cases()
+        if args.command == "check":
+            return _cmd_check(args)
+        return _cmd_run(args)
+    except SimulationDiverged as e:
+        print(f"dumpflow: {e}", file=sys.stderr)
+        return 3
+    except DumpflowError as e:
+        print(f"dumpflow: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("dumpflow: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

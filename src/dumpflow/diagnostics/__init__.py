@@ -1,0 +1,1 @@
+"""Diagnostics computed from the model state: beds, deposits, energy, overlaps."""

@@ -1,0 +1,96 @@
+"""The model: one object assembled from parts.
+
+``DEMModel`` holds the particle set, walls, contact and rolling laws and the
+state of the neighbour lists, and advances the solid phase by the named
+phases of ``particles/stepper.py``.  The coupled model of the later issues
+wraps it and adds the fluid phases around its sub-steps.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import DumpflowError, SimulationDiverged
+from .particles.contact_laws import LinearSpringDashpot
+from .particles.neighbors import CellGrid, empty_neighbor_list
+from .particles.stepper import advance
+from .particles.tangential import NoRollingResistance
+from .particles.timestep import dem_time_step_limit
+from .particles.walls import wall_arrays
+from .particles.integrator import motion_masks
+
+
+class DEMModel:
+    """Particles, walls and contact laws; ``step(n)`` advances n DEM steps.
+
+    Parameters: ``particles`` (ParticleSet), ``walls`` (wall objects),
+    ``contact`` and ``rolling`` laws, ``gravity`` [m/s^2], ``dimension`` (2:
+    motion in the x-y plane; 3), ``domain`` = (lower, upper) [m] outside of
+    which a particle is lost, ``dt`` [s] or None for the automatic step,
+    ``skin`` [m] of the Verlet lists (default 0.1 of the largest diameter),
+    ``safety`` and ``steps_per_contact`` of the time step rule, ``v_ref``
+    [m/s] the impact speed that linearises a nonlinear law, ``v_max`` [m/s]
+    past which the run is stopped as diverged.
+    """
+
+    def __init__(self, particles, walls=(), contact=None, rolling=None, gravity=(0.0, -9.81, 0.0),
+                 dimension=3, domain=None, dt=None, skin=None, safety=0.25, steps_per_contact=20.0,
+                 v_ref=2.0, v_max=100.0):
+        self.particles = particles
+        self.walls = list(walls)
+        self.contact = contact or LinearSpringDashpot()
+        self.rolling = rolling or NoRollingResistance()
+        self.gravity = np.asarray(gravity, np.float64)
+        self.dimension = int(dimension)
+        self.wall_arrays, self.wall_names = wall_arrays(self.walls)
+        p = particles
+        if domain is None:
+            domain = (p.pos.min(axis=0) - 1.0, p.pos.max(axis=0) + 1.0)
+        self.lower = np.asarray(domain[0], np.float64)
+        self.upper = np.asarray(domain[1], np.float64)
+        mob = p.mobile
+        if not mob.any():
+            raise DumpflowError("the case has no mobile particles")
+        self.time_step_limit = dem_time_step_limit(self.contact, float(p.mass[mob].min()),
+                                                   float(p.radius[mob].min()), v_ref, safety,
+                                                   steps_per_contact)
+        lim = self.time_step_limit.dt_max
+        if dt is None:
+            dt = lim
+        elif dt > lim * (1 + 1e-12):
+            raise DumpflowError(f"dem.dt = {dt:g} s is above the stable limit {lim:.4g} s "
+                                f"({self.time_step_limit.describe()}); use dem.dt <= {lim:.4g} or 'auto'")
+        self.dt = float(dt)
+        self.skin = float(skin if skin is not None else 0.2 * p.radius.max())
+        self.v_max = float(v_max)
+        self.tmask, self.rmask = motion_masks(self.dimension)
+        self.grid = CellGrid(self.lower, self.upper, float(p.radius.max()), self.skin)
+        self.wall_hist = np.zeros((len(p), len(self.wall_arrays.kind), 3))
+        self.neighbors = self.grid.build(p.arrays(), empty_neighbor_list(len(p)))
+        self.time = 0.0
+        self.steps = 0
+        self.rebuilds = 1
+
+    # -- walls that open (the hopper gate) --------------------------------------
+    def set_walls_enabled(self, name: str, enabled: bool) -> int:
+        hit = [i for i, n in enumerate(self.wall_names) if n == name]
+        self.wall_arrays.enabled[hit] = enabled
+        return len(hit)
+
+    # -- the step ------------------------------------------------------------------
+    def step(self, nsteps: int) -> None:
+        p = self.particles
+        nl, done, rebuilds, _, bad = advance(
+            int(nsteps), p.arrays(), self.neighbors, self.wall_arrays, self.wall_hist,
+            self.contact.params(), self.rolling.params(),
+            self.dt, self.gravity, p.external_force, p.force, p.torque, p.contact_force,
+            self.tmask, self.rmask, self.lower, self.upper, self.grid.lower, 1.0 / self.grid.size,
+            self.grid.shape, self.skin, self.v_max, p.lost)
+        self.neighbors = nl
+        self.steps += done
+        self.rebuilds += rebuilds
+        self.time += done * self.dt
+        if bad >= 0:
+            raise SimulationDiverged(
+                f"the DEM diverged at t = {self.time:.6g} s (step {self.steps}): particle {bad} at "
+                f"{tuple(np.round(p.pos[bad], 5))} m has velocity {tuple(p.vel[bad])} m/s "
+                f"(limit {self.v_max} m/s); lower dem.dt (now {self.dt:.3g} s)")

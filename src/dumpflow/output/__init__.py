@@ -1,0 +1,1 @@
+"""Outputs: summary.json, timeseries.csv, the resolved case.toml, particle tables."""

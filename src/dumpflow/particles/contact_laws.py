@@ -1,0 +1,146 @@
+"""Contact laws between two spheres (or a sphere and a wall).
+
+Each law is a small parameter object plus one pointwise function with the
+formula.  The force kernel (``forces.py``) is specialised on that function at
+set-up, so no branch on the law is taken inside the loop over contacts.
+
+Pointwise signature, for one contact::
+
+    fn, kt, ct, mu = law(params, delta, vn, r_eff, m_eff)
+
+``delta`` [m] the overlap, ``vn`` [m/s] the normal approach speed (positive
+while the bodies close in), ``r_eff`` [m] and ``m_eff`` [kg] the reduced
+radius and mass.  It returns the normal force magnitude ``fn`` [N] (never
+negative: contacts resist no tension), the tangential stiffness ``kt`` [N/m]
+and damping ``ct`` [N s/m] for the tangential spring-dashpot, and the Coulomb
+friction coefficient ``mu`` [-].  The tangential history and the Coulomb cap
+are common to all laws (``tangential.py``).
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from collections import namedtuple
+
+from .._numba import law_dispatcher, njit
+
+LinearParams = namedtuple("LinearParams", "k_n k_s c_n c_s friction")
+HertzParams = namedtuple("HertzParams", "y_star g_star damping friction")
+
+
+class _Law(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+# --- linear spring-dashpot (the paper's law) --------------------------------
+
+@njit
+def linear_spring_dashpot(params, delta, vn, r_eff, m_eff):
+    """Voigt contact of SPEC §1 (Gotoh, Harada & Sakai 2000; paper Fig. 1).
+
+        F_n = max(0, k_n delta + c_n d(delta)/dt)      (no tension)
+        F_t = -k_s xi - c_s v_t,  |F_t| <= kappa F_n    (Coulomb sliding)
+
+    ``params = (k_n, k_s, c_n, c_s, kappa)`` with absolute (not per-mass)
+    constants, as the paper and LIGGGHTS ``hooke/stiffness absolute_damping``.
+    """
+    fn = params[0] * delta + params[2] * vn
+    if fn < 0.0:
+        fn = 0.0
+    return fn, params[1], params[3], params[4]
+
+
+class LinearSpringDashpot(_Law):
+    """Linear spring + dashpot in normal and tangential directions (SPEC §1).
+
+    Defaults are the paper's constants for 5 mm glass beads.
+    """
+
+    law: Literal["linear"] = "linear"
+    k_n: float = Field(254.35, gt=0, description="normal spring stiffness [N/m]")
+    k_s: float = Field(97.82, gt=0, description="tangential spring stiffness [N/m]")
+    c_n: float = Field(0.46, ge=0, description="normal dashpot coefficient [N s/m]")
+    c_s: float = Field(0.28, ge=0, description="tangential dashpot coefficient [N s/m]")
+    friction: float = Field(0.577, ge=0, description="Coulomb (dynamic) friction coefficient kappa [-]")
+
+    @property
+    def kernel(self):
+        return linear_spring_dashpot
+
+    def params(self) -> tuple:
+        return LinearParams(float(self.k_n), float(self.k_s), float(self.c_n), float(self.c_s),
+                            float(self.friction))
+
+    def oscillators(self, m_eff: float, r_eff: float, m_tangential: float, v_ref: float):
+        """(stiffness [N/m], damping [N s/m], mass [kg]) of the normal and tangential modes."""
+        return ((self.k_n, self.c_n, m_eff), (self.k_s, self.c_s, m_tangential))
+
+
+# --- Hertz-Mindlin -----------------------------------------------------------
+
+@njit
+def hertz_mindlin(params, delta, vn, r_eff, m_eff):
+    """Hertz normal + Mindlin tangential stiffness, with the viscous damping
+    that gives a constant restitution (Tsuji et al. 1992; Di Renzo & Di Maio
+    2004; the LIGGGHTS ``hertz`` model)::
+
+        S_n = 2 Y* sqrt(R* delta),   S_t = 8 G* sqrt(R* delta)
+        F_n = max(0, 4/3 Y* sqrt(R*) delta^1.5 + 2 sqrt(5/6) |beta| sqrt(S_n m*) v_n)
+        k_t = S_t,   c_t = 2 sqrt(5/6) |beta| sqrt(S_t m*)
+        beta = ln(e) / sqrt(ln(e)^2 + pi^2)
+
+    ``params = (Y*, G*, 2 sqrt(5/6) |beta|, mu)``.
+    """
+    root = math.sqrt(r_eff * delta)
+    sn = 2.0 * params[0] * root
+    st = 8.0 * params[1] * root
+    fn = (2.0 / 3.0) * sn * delta + params[2] * math.sqrt(sn * m_eff) * vn
+    if fn < 0.0:
+        fn = 0.0
+    return fn, st, params[2] * math.sqrt(st * m_eff), params[3]
+
+
+class HertzMindlin(_Law):
+    """Hertz-Mindlin contact of one material, parametrised by its elastic
+    constants, a coefficient of restitution and friction."""
+
+    law: Literal["hertz-mindlin"] = "hertz-mindlin"
+    youngs_modulus: float = Field(..., gt=0, description="Young's modulus E [Pa]")
+    poisson_ratio: float = Field(0.25, gt=-1.0, lt=0.5, description="Poisson ratio nu [-]")
+    restitution: float = Field(0.9, gt=0, le=1.0, description="normal coefficient of restitution e [-]")
+    friction: float = Field(0.577, ge=0, description="Coulomb friction coefficient mu [-]")
+
+    def _constants(self):
+        E, nu = self.youngs_modulus, self.poisson_ratio
+        y_star = E / (2.0 * (1.0 - nu * nu))
+        g_star = E / (4.0 * (2.0 - nu) * (1.0 + nu))
+        ln_e = math.log(self.restitution)
+        beta = -ln_e / math.sqrt(ln_e * ln_e + math.pi ** 2)
+        return y_star, g_star, 2.0 * math.sqrt(5.0 / 6.0) * beta
+
+    @property
+    def kernel(self):
+        return hertz_mindlin
+
+    def params(self) -> tuple:
+        y, g, b = self._constants()
+        return HertzParams(float(y), float(g), float(b), float(self.friction))
+
+    def oscillators(self, m_eff: float, r_eff: float, m_tangential: float, v_ref: float):
+        """Linearised at the largest overlap of a head-on impact at ``v_ref``."""
+        y, g, b = self._constants()
+        delta = (15.0 * m_eff * v_ref ** 2 / (16.0 * y * math.sqrt(r_eff))) ** 0.4
+        sn = 2.0 * y * math.sqrt(r_eff * delta)
+        st = 8.0 * g * math.sqrt(r_eff * delta)
+        return ((sn, b * math.sqrt(sn * m_eff), m_eff), (st, b * math.sqrt(st * m_eff), m_tangential))
+
+
+contact_law = law_dispatcher("contact_law", 4, {LinearParams: linear_spring_dashpot,
+                                                HertzParams: hertz_mindlin})
+"""``contact_law(params, delta, vn, r_eff, m_eff)``: the law chosen by ``type(params)``."""
+
+ContactLaw = LinearSpringDashpot | HertzMindlin
+CONTACT_LAWS = {"linear": LinearSpringDashpot, "hertz-mindlin": HertzMindlin}

@@ -1,0 +1,39 @@
+"""Walls made of fixed particles.
+
+The paper represents the opened door leaves of the hopper by rows of fixed
+spheres of the beads' diameter and specific gravity 1.3 (SPEC §4).  A fixed
+particle takes part in contacts like any other sphere but never moves.
+"""
+from __future__ import annotations
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+Vec3 = tuple[float, float, float]
+
+
+class FixedParticleLine(BaseModel):
+    """A row of fixed spheres with centres from ``start`` to ``end`` [m],
+    ``spacing`` apart (default: one diameter, touching)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: str = ""
+    start: Vec3
+    end: Vec3
+    diameter: float = Field(..., gt=0, description="sphere diameter [m]")
+    density: float = Field(..., gt=0, description="sphere density [kg/m^3]")
+    spacing: float | None = Field(None, gt=0, description="centre spacing [m]; default the diameter")
+
+    @model_validator(mode="after")
+    def _length(self):
+        if self.start == self.end:
+            raise ValueError("fixed particle line: start == end")
+        return self
+
+    def positions(self) -> np.ndarray:
+        a, b = np.asarray(self.start, float), np.asarray(self.end, float)
+        length = float(np.linalg.norm(b - a))
+        step = self.spacing or self.diameter
+        n = int(np.floor(length / step + 1e-9)) + 1
+        t = np.arange(n) * step / length
+        return a + t[:, None] * (b - a)

@@ -1,0 +1,124 @@
+"""Contact and body forces on every mobile particle (SPEC eq. 1-2).
+
+    F_i = m_i g + F_ext,i + sum_j F_ij + sum_walls F_iw
+    T_i = sum_j (r_i n_ij) x F_t,ij + M_roll,ij
+
+The kernel gathers: particle i loops over its own neighbour list and walls
+and writes only its own force, torque and history entries.  Each pair is
+therefore evaluated twice, once from each side, with formulas written so
+that the two results are exact negatives (Newton's third law to round-off).
+The contact law and rolling law are pointwise functions chosen by the type of
+their parameter tuples (``law_dispatcher``); Numba compiles one kernel per
+combination, so the loop never branches on the model.
+
+The history arrays are taken out of the neighbour-list tuple before the
+parallel loop and written element by element: writing them through the
+tuple attribute inside ``prange`` was silently lost (found by the
+tangential-history test).
+"""
+from __future__ import annotations
+
+import math
+
+from .._numba import njit, njit_parallel, prange
+from .contact_laws import contact_law
+from .tangential import rolling_torque, tangential_force
+from .walls import wall_direction
+
+
+@njit
+def contact(law_p, roll_p, dt,
+            nx, ny, nz, delta, ri, rj, m_eff, r_eff,
+            vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz, xx, xy, xz):
+    """One contact seen from body i: n points from i to j, v = v_i - v_j,
+    w_i, w_j the angular velocities.  Returns the force on i, the torque on i
+    and the new tangential history."""
+    # relative velocity of the contact point: v_i - v_j + (r_i w_i + r_j w_j) x n
+    sx, sy, sz = ri * wix + rj * wjx, ri * wiy + rj * wjy, ri * wiz + rj * wjz
+    cvx = vx + (sy * nz - sz * ny)
+    cvy = vy + (sz * nx - sx * nz)
+    cvz = vz + (sx * ny - sy * nx)
+    vn = cvx * nx + cvy * ny + cvz * nz
+    vtx, vty, vtz = cvx - vn * nx, cvy - vn * ny, cvz - vn * nz
+    fn, kt, ct, mu = contact_law(law_p, delta, vn, r_eff, m_eff)
+    ftx, fty, ftz, xx, xy, xz = tangential_force(xx, xy, xz, nx, ny, nz, vtx, vty, vtz, kt, ct, mu, fn, dt)
+    mx, my, mz = rolling_torque(roll_p, fn, r_eff, wix - wjx, wiy - wjy, wiz - wjz)
+    # torque of the tangential force applied at r_i n
+    tx = ri * (ny * ftz - nz * fty) + mx
+    ty = ri * (nz * ftx - nx * ftz) + my
+    tz = ri * (nx * fty - ny * ftx) + mz
+    return (-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz, tx, ty, tz, xx, xy, xz, fn)
+
+
+@njit_parallel
+def contact_forces(p, nl, walls, wall_hist, law_p, roll_p, dt, gravity,
+                   external, force, torque, contact_sum):
+    """Fill force [N], torque [N m] and contact_sum (contact forces alone) for
+    every mobile, active particle; update the tangential histories."""
+    pos, vel, om, rad = p.pos, p.vel, p.omega, p.radius
+    n = pos.shape[0]
+    nw = walls.kind.shape[0]
+    offsets, index, hist = nl.offsets, nl.index, nl.history
+    for i in prange(n):
+        if not (p.mobile[i] and p.active[i]):
+            continue
+        xi, yi, zi, ri = pos[i, 0], pos[i, 1], pos[i, 2], rad[i]
+        fx = fy = fz = 0.0
+        tx = ty = tz = 0.0
+        for s in range(offsets[i], offsets[i + 1]):
+            j = index[s]
+            dx, dy, dz = pos[j, 0] - xi, pos[j, 1] - yi, pos[j, 2] - zi
+            rsum = ri + rad[j]
+            d2 = dx * dx + dy * dy + dz * dz
+            if d2 >= rsum * rsum or not p.active[j]:
+                hist[s, 0] = 0.0
+                hist[s, 1] = 0.0
+                hist[s, 2] = 0.0
+                continue
+            d = math.sqrt(d2)
+            inv = 1.0 / d
+            m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j])
+            r_eff = ri * rad[j] / rsum
+            c = contact(law_p, roll_p, dt, dx * inv, dy * inv, dz * inv, rsum - d, ri, rad[j],
+                        m_eff, r_eff, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
+                        om[i, 0], om[i, 1], om[i, 2], om[j, 0], om[j, 1], om[j, 2],
+                        hist[s, 0], hist[s, 1], hist[s, 2])
+            fx += c[0]
+            fy += c[1]
+            fz += c[2]
+            tx += c[3]
+            ty += c[4]
+            tz += c[5]
+            hist[s, 0] = c[6]
+            hist[s, 1] = c[7]
+            hist[s, 2] = c[8]
+        for w in range(nw):
+            if not walls.enabled[w]:
+                wall_hist[i, w, 0] = 0.0
+                wall_hist[i, w, 1] = 0.0
+                wall_hist[i, w, 2] = 0.0
+                continue
+            nx, ny, nz, dist = wall_direction(w, walls, xi, yi, zi)
+            if dist >= ri:
+                wall_hist[i, w, 0] = 0.0
+                wall_hist[i, w, 1] = 0.0
+                wall_hist[i, w, 2] = 0.0
+                continue
+            c = contact(law_p, roll_p, dt, nx, ny, nz, ri - dist, ri, 0.0, p.mass[i], ri,
+                        vel[i, 0], vel[i, 1], vel[i, 2], om[i, 0], om[i, 1], om[i, 2], 0.0, 0.0, 0.0,
+                        wall_hist[i, w, 0], wall_hist[i, w, 1], wall_hist[i, w, 2])
+            fx += c[0]
+            fy += c[1]
+            fz += c[2]
+            tx += c[3]
+            ty += c[4]
+            tz += c[5]
+            wall_hist[i, w, 0] = c[6]
+            wall_hist[i, w, 1] = c[7]
+            wall_hist[i, w, 2] = c[8]
+        contact_sum[i, 0], contact_sum[i, 1], contact_sum[i, 2] = fx, fy, fz
+        m = p.mass[i]
+        force[i, 0] = fx + m * gravity[0] + external[i, 0]
+        force[i, 1] = fy + m * gravity[1] + external[i, 1]
+        force[i, 2] = fz + m * gravity[2] + external[i, 2]
+        torque[i, 0], torque[i, 1], torque[i, 2] = tx, ty, tz

@@ -1,0 +1,72 @@
+"""Explicit time integration of translation and rotation (SPEC eq. 1-2).
+
+Symplectic (semi-implicit) Euler::
+
+    v <- v + dt F / m,   x <- x + dt v,   w <- w + dt T / I
+
+It is the scheme of most DEM codes at this order: stable for an undamped
+contact up to omega dt < 2, and for the damped one up to the bound in
+``timestep.py``.  ``motion`` masks the components that may change, which is
+how a planar (2D) case keeps its spheres in the x-y plane: translation
+(1, 1, 0) and rotation (0, 0, 1).  Spheres keep their 3D mass and inertia.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._numba import njit_parallel, prange
+
+# status codes a kernel reports back
+OK, NONFINITE = 0, 1
+
+
+@njit_parallel
+def integrate(p, force, torque, dt, tmask, rmask, lower, upper, nl_ref, half_skin, v_max, lost):
+    """Advance mobile particles one step.  Particles that leave the domain
+    box become inactive and are flagged in ``lost``.  Returns (number of
+    particles past half the skin, number newly lost, index of a particle with
+    a non-finite or too fast velocity or -1)."""
+    pos, vel, om = p.pos, p.vel, p.omega
+    n = pos.shape[0]
+    moved = 0
+    newly_lost = 0
+    bad = np.full(n, False)
+    hs2 = half_skin * half_skin
+    vmax2 = v_max * v_max
+    for i in prange(n):
+        if not (p.mobile[i] and p.active[i]):
+            continue
+        im, ii = p.inv_mass[i], p.inv_inertia[i]
+        d2 = 0.0
+        v2 = 0.0
+        out = False
+        for a in range(3):
+            vel[i, a] += dt * force[i, a] * im * tmask[a]
+            pos[i, a] += dt * vel[i, a]
+            om[i, a] += dt * torque[i, a] * ii * rmask[a]
+            r = pos[i, a] - nl_ref[i, a]
+            d2 += r * r
+            v2 += vel[i, a] * vel[i, a]
+            if tmask[a] != 0.0 and (pos[i, a] < lower[a] or pos[i, a] > upper[a]):
+                out = True
+        if not (v2 <= vmax2):           # catches NaN too
+            bad[i] = True
+        if d2 > hs2:
+            moved += 1
+        if out:
+            p.active[i] = False
+            lost[i] = True
+            newly_lost += 1
+    first_bad = -1
+    for i in range(n):
+        if bad[i]:
+            first_bad = i
+            break
+    return moved, newly_lost, first_bad
+
+
+def motion_masks(dimension: int):
+    """Translation and rotation masks for a 2D (planar x-y) or 3D case."""
+    if dimension == 2:
+        return np.array([1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    return np.ones(3), np.ones(3)

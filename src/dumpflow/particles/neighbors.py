@@ -1,0 +1,136 @@
+"""Neighbour search: Verlet lists built from a cell list, O(N).
+
+Each mobile particle owns the list of every particle (mobile or fixed) whose
+surface lies within ``skin`` of its own; the list is rebuilt only once some
+particle has moved more than ``skin / 2`` since the last build, which
+guarantees that no contact is missed in between (Verlet 1967).  The lists
+are *full* (a pair appears in the lists of both its particles) so that the
+force kernel can gather: each particle reads its neighbours and writes only
+itself, which needs no locks and runs in parallel.
+
+The tangential history of a contact is stored per list entry; a rebuild
+copies it to the pair's new entry, so contacts keep their spring across
+rebuilds.  Lists are compressed rows: ``offsets[i]:offsets[i+1]`` indexes
+``index`` (the neighbour ids) and ``history`` (xi, 3 components, [m]).
+"""
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numpy as np
+
+from .._numba import njit, njit_parallel, prange
+
+NeighborList = namedtuple("NeighborList", "offsets index history ref_pos")
+
+
+def empty_neighbor_list(n: int) -> NeighborList:
+    return NeighborList(np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((n, 3)))
+
+
+@njit
+def _cell_coord(x, lo, inv_h, nc):
+    c = int(math.floor((x - lo) * inv_h))
+    # Clamping is 1-Lipschitz, so particles within one cell size of each other
+    # stay in the same or adjacent cells even when they are off the grid.
+    return min(nc - 1, max(0, c))
+
+
+@njit
+def bin_particles(pos, active, lo, inv_h, nc):
+    """Counting sort of the active particles into cells: (cell_start, items)."""
+    n = pos.shape[0]
+    ncell = nc[0] * nc[1] * nc[2]
+    cell = np.full(n, -1, np.int64)
+    start = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        if active[i]:
+            c = (_cell_coord(pos[i, 0], lo[0], inv_h, nc[0]) * nc[1]
+                 + _cell_coord(pos[i, 1], lo[1], inv_h, nc[1])) * nc[2] + _cell_coord(pos[i, 2], lo[2], inv_h, nc[2])
+            cell[i] = c
+            start[c + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    items = np.empty(start[ncell], np.int64)
+    for i in range(n):
+        if cell[i] >= 0:
+            items[fill[cell[i]]] = i
+            fill[cell[i]] += 1
+    return start, items
+
+
+@njit
+def _scan_cells(i, p, start, items, lo, inv_h, nc, skin, out, k):
+    """Visit the 27 cells around particle i; count (out is None-like: k < 0
+    means count only) or write the neighbours into out starting at k."""
+    pos, radius = p.pos, p.radius
+    xi, yi, zi, ri = pos[i, 0], pos[i, 1], pos[i, 2], radius[i]
+    cx = _cell_coord(xi, lo[0], inv_h, nc[0])
+    cy = _cell_coord(yi, lo[1], inv_h, nc[1])
+    cz = _cell_coord(zi, lo[2], inv_h, nc[2])
+    count = 0
+    for ax in range(max(cx - 1, 0), min(cx + 2, nc[0])):
+        for ay in range(max(cy - 1, 0), min(cy + 2, nc[1])):
+            for az in range(max(cz - 1, 0), min(cz + 2, nc[2])):
+                c = (ax * nc[1] + ay) * nc[2] + az
+                for s in range(start[c], start[c + 1]):
+                    j = items[s]
+                    if j == i:
+                        continue
+                    dx, dy, dz = pos[j, 0] - xi, pos[j, 1] - yi, pos[j, 2] - zi
+                    cut = ri + radius[j] + skin
+                    if dx * dx + dy * dy + dz * dz < cut * cut:
+                        if k >= 0:
+                            out[k + count] = j
+                        count += 1
+    return count
+
+
+@njit_parallel
+def _build(p, old, lo, inv_h, nc, skin):
+    n = p.pos.shape[0]
+    start, items = bin_particles(p.pos, p.active, lo, inv_h, nc)
+    counts = np.zeros(n + 1, np.int64)
+    dummy = np.zeros(1, np.int64)
+    for i in prange(n):
+        if p.mobile[i] and p.active[i]:
+            counts[i + 1] = _scan_cells(i, p, start, items, lo, inv_h, nc, skin, dummy, -1)
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    offsets = counts
+    index = np.empty(offsets[n], np.int64)
+    history = np.zeros((offsets[n], 3))
+    for i in prange(n):
+        if offsets[i + 1] > offsets[i]:
+            _scan_cells(i, p, start, items, lo, inv_h, nc, skin, index, offsets[i])
+            # carry the tangential history of contacts that persist
+            for s in range(offsets[i], offsets[i + 1]):
+                j = index[s]
+                for t in range(old.offsets[i], old.offsets[i + 1]):
+                    if old.index[t] == j:
+                        history[s, 0] = old.history[t, 0]
+                        history[s, 1] = old.history[t, 1]
+                        history[s, 2] = old.history[t, 2]
+                        break
+    return NeighborList(offsets, index, history, p.pos.copy())
+
+
+class CellGrid:
+    """The cell list's geometry: cells of size ``2 r_max + skin`` over the domain
+    box (one cell across a flat axis)."""
+
+    def __init__(self, lower, upper, r_max: float, skin: float):
+        self.lower = np.asarray(lower, np.float64)
+        self.upper = np.asarray(upper, np.float64)
+        self.skin = float(skin)
+        self.size = 2.0 * r_max + self.skin
+        extent = self.upper - self.lower
+        self.shape = np.maximum(1, np.floor(extent / self.size).astype(np.int64))
+
+    def build(self, p, old: NeighborList) -> NeighborList:
+        return _build(p, old, self.lower, 1.0 / self.size, self.shape, self.skin)
+
+
+build_neighbor_list = _build

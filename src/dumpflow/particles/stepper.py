@@ -1,0 +1,46 @@
+"""The DEM step, written out once as named phases.
+
+    1. neighbours   rebuild the Verlet lists when a particle moved > skin/2
+    2. contacts     contact + body forces and torques (forces.py)
+    3. integrate    translation and rotation; loss and blow-up checks
+
+``advance`` runs many steps inside one compiled call, so the per-step cost
+is the kernels themselves and not Python.  It stops early (and says why in
+its status) when a velocity is non-finite or past ``v_max``.
+"""
+from __future__ import annotations
+
+from .._numba import njit
+from .forces import contact_forces
+from .integrator import integrate
+from .neighbors import _build
+
+
+@njit
+def advance(nsteps, p, nl, walls, wall_hist, law_p, roll_p, dt, gravity, external,
+            force, torque, contact_sum, tmask, rmask, lower, upper, cell_lo, inv_h, nc, skin,
+            v_max, lost):
+    """Advance ``nsteps`` DEM steps.  Returns (neighbour list, steps done,
+    rebuilds, newly lost, index of a diverged particle or -1)."""
+    rebuilds = 0
+    n_lost = 0
+    need = False
+    for step in range(nsteps):
+        # phase 1: neighbours
+        if need:
+            nl = _build(p, nl, cell_lo, inv_h, nc, skin)
+            rebuilds += 1
+        # phase 2: contacts
+        contact_forces(p, nl, walls, wall_hist, law_p, roll_p, dt, gravity,
+                       external, force, torque, contact_sum)
+        # phase 3: integrate
+        moved, new_lost, bad = integrate(p, force, torque, dt, tmask, rmask, lower, upper,
+                                         nl.ref_pos, 0.5 * skin, v_max, lost)
+        n_lost += new_lost
+        need = moved > 0 or new_lost > 0
+        if bad >= 0:
+            return nl, step + 1, rebuilds, n_lost, bad
+    if need:
+        nl = _build(p, nl, cell_lo, inv_h, nc, skin)
+        rebuilds += 1
+    return nl, nsteps, rebuilds, n_lost, -1

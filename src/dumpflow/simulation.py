@@ -1,0 +1,198 @@
+"""Simulation: the clock, the stages (settle, run), outputs and progress.
+
+A run has an optional preparation stage (``settle``: the particles come to
+rest with the gate walls in place, which are then removed; the clock is set
+to t = 0 at release) and the main stage to ``time.end``.  Each output
+interval the diagnostics are appended to ``timeseries.csv``; the summary is
+written at the end, and also when the run is interrupted (Ctrl-C, SIGTERM)
+or diverges, with ``status`` saying which.
+"""
+from __future__ import annotations
+
+import signal
+import sys
+import time as _time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .diagnostics.bed import bed_height, solid_fraction
+from .diagnostics.contacts import contact_stats
+from .diagnostics.deposit import deposit_metrics
+from .errors import DumpflowError, SimulationDiverged
+from .output.files import write_csv, write_json, write_toml
+from .progress import Progress
+
+TIMESERIES_HEADER = ["t_s", "kinetic_energy_J", "max_speed_m_s", "n_contacts", "max_overlap_rel",
+                     "n_particles_lost"]
+
+
+class Interrupted(Exception):
+    """SIGINT or SIGTERM arrived; the run stops after writing what it has."""
+
+
+class Simulation:
+    """Runs a model built from ``case`` and writes its outputs into ``out``."""
+
+    def __init__(self, case, model, out: str | Path | None = None, progress: bool | None = None):
+        self.case = case
+        self.model = model
+        self.out = Path(out) if out is not None else None
+        self.progress = progress
+        self.rows: list[list] = []
+        self.settle_info: dict | None = None
+        self.status = "not started"
+        self.wall_time = 0.0
+        self.step_wall_time = 0.0
+        self.compile_time = 0.0
+        self.message = ""
+
+    # -- diagnostics ---------------------------------------------------------------
+    def diagnostics_row(self) -> list:
+        m, p = self.model, self.model.particles
+        live = p.mobile & p.active
+        speed = float(np.sqrt((p.vel[live] ** 2).sum(axis=1)).max()) if live.any() else 0.0
+        nc, overlap, _ = contact_stats(p.arrays(), m.neighbors, m.wall_arrays)
+        return [m.time, p.kinetic_energy(), speed, int(nc), float(overlap), int(p.lost.sum())]
+
+    # -- stages --------------------------------------------------------------------------
+    def _timed_step(self, n: int) -> None:
+        t0 = _time.perf_counter()
+        self.model.step(n)
+        self.step_wall_time += _time.perf_counter() - t0
+
+    def settle(self) -> dict:
+        """Let the inserted particles come to rest, then open the release walls."""
+        s, m = self.case.settle, self.model
+        chunk = max(1, int(round(0.01 / m.dt)))
+        peak = m.particles.kinetic_energy()
+        t0 = m.time
+        ke = peak
+        bar = Progress("settling", s.max_time, self.progress)
+        while m.time - t0 < s.max_time:
+            m.step(chunk)
+            ke = m.particles.kinetic_energy()
+            peak = max(peak, ke)
+            bar.update(m.time - t0, f"KE/peak {ke / peak if peak else 0:.1e}")
+            if peak > 0 and ke < s.kinetic_energy_ratio * peak:
+                break
+        bar.close()
+        nc, overlap, _ = contact_stats(m.particles.arrays(), m.neighbors, m.wall_arrays)
+        at_rest = bool(peak > 0 and ke < s.kinetic_energy_ratio * peak)
+        opened = {name: m.set_walls_enabled(name, False) for name in s.release_walls}
+        missing = [k for k, v in opened.items() if v == 0]
+        if missing:
+            raise DumpflowError(f"settle.release_walls names {missing}, but no wall has that name; "
+                                f"wall names in this case: {sorted(set(m.wall_names) - {''})}")
+        info = {"settle_time_s": m.time - t0, "peak_kinetic_energy_J": peak, "kinetic_energy_J": ke,
+                "at_rest": at_rest, "max_overlap_rel": float(overlap), "released_walls": s.release_walls,
+                "dem_steps": int(round((m.time - t0) / m.dt))}
+        m.time = 0.0
+        m.steps = 0
+        return info
+
+    def run(self) -> dict:
+        """Settle (if the case asks), run to ``time.end`` and write every output."""
+        c, m = self.case, self.model
+        start = _time.perf_counter()
+        t0 = _time.perf_counter()
+        m.step(0)                           # compiles the kernels, or loads them from the cache
+        self.compile_time = _time.perf_counter() - t0
+        old_term = signal.signal(signal.SIGTERM, _raise_interrupted) if _main_thread() else None
+        try:
+            self.status = "running"
+            if c.settle.enabled:
+                self.settle_info = self.settle()
+            if self.out is not None:
+                write_toml(self.out / "case.toml", c.model_dump(mode="json"))
+            n_total = int(round(c.time.end / m.dt))
+            per_out = max(1, int(round(c.time.output_interval / m.dt)))
+            self.rows = [self.diagnostics_row()]
+            bar = Progress("running", c.time.end, self.progress)
+            done = 0
+            while done < n_total:
+                n = min(per_out, n_total - done)
+                self._timed_step(n)
+                done += n
+                self.rows.append(self.diagnostics_row())
+                bar.update(m.time, f"{m.particles.n_mobile * done / max(self.step_wall_time, 1e-9):.2e} particle-steps/s")
+                if self.out is not None and len(self.rows) % 10 == 0:
+                    self.write_timeseries()
+            bar.close()
+            self.status = "completed"
+        except SimulationDiverged as e:
+            self.status, self.message = "diverged", str(e)
+            raise
+        except (KeyboardInterrupt, Interrupted):
+            self.status, self.message = "interrupted", "stopped by a signal (Ctrl-C or SIGTERM)"
+            raise Interrupted(self.message) from None
+        finally:
+            if old_term is not None:
+                signal.signal(signal.SIGTERM, old_term)
+            self.wall_time = _time.perf_counter() - start
+            if self.out is not None:
+                self.write_outputs()
+        return self.summary()
+
+    # -- outputs ---------------------------------------------------------------------------
+    def summary(self) -> dict:
+        c, m, p = self.case, self.model, self.model.particles
+        mob = p.mobile
+        steps = m.steps
+        row = self.rows[-1] if self.rows else self.diagnostics_row()
+        lim = m.time_step_limit
+        s = {
+            "case": c.name, "version": __version__, "dimension": c.dimension, "status": self.status,
+            "sim_time_s": m.time, "wall_time_s": self.wall_time, "compile_time_s": self.compile_time,
+            "fluid_steps": 0, "dem_steps": steps,
+            "n_particles": int(mob.sum()), "n_fixed_particles": int((~mob).sum()),
+            "n_particles_lost": int(p.lost.sum()), "water_volume_rel_error": None,
+            "dem_dt_s": m.dt, "dem_dt_limit_s": lim.dt_max, "dem_dt_limited_by": lim.limited_by,
+            "particle_steps_per_s": int(mob.sum()) * steps / self.step_wall_time if self.step_wall_time else None,
+            "kinetic_energy_J": row[1], "max_overlap_rel": row[4], "neighbor_list_rebuilds": m.rebuilds,
+        }
+        if self.message:
+            s["message"] = self.message
+        if self.settle_info is not None:
+            s["settle"] = self.settle_info
+        live = mob & p.active
+        y, r = p.pos[live, 1], p.radius[live]
+        if "bed" in c.metrics and live.any():
+            h = bed_height(y - c.domain.lower[1], r)
+            ext = np.asarray(c.domain.upper) - np.asarray(c.domain.lower)
+            area = ext[0] * ext[2]          # the domain's cross-section (x-z) [m^2]
+            s["bed_height_m"] = h
+            s["solid_fraction"] = solid_fraction(y - c.domain.lower[1], r, area, h) if c.dimension == 3 else None
+        if "deposit" in c.metrics and live.any() and c.deposit is not None:
+            d = c.deposit
+            diam = 2.0 * float(p.radius[mob].max())
+            s["deposit"] = deposit_metrics(p.pos[live, 0], y, r, d.floor_y, d.bin_width or diam,
+                                           d.min_thickness or diam, (c.domain.lower[0], c.domain.upper[0]))
+        return s
+
+    def write_timeseries(self) -> None:
+        write_csv(self.out / "timeseries.csv", TIMESERIES_HEADER, self.rows)
+
+    def write_outputs(self) -> None:
+        p = self.model.particles
+        self.write_timeseries()
+        header = ["x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "diameter_m", "density_kg_m3",
+                  "fixed", "lost"]
+        rows = [[*map(float, p.pos[i]), *map(float, p.vel[i]), float(2 * p.radius[i]), float(p.density[i]),
+                 int(not p.mobile[i]), int(p.lost[i])] for i in range(len(p))]
+        write_csv(self.out / "particles_final.csv", header, rows)
+        write_json(self.out / "summary.json", self.summary())
+
+
+def _raise_interrupted(signum, frame):
+    raise Interrupted(f"signal {signum}")
+
+
+def _main_thread() -> bool:
+    import threading
+    return threading.current_thread() is threading.main_thread()
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
