@@ -63,7 +63,7 @@ class DEMModel:
         self.skin = float(skin if skin is not None else 0.2 * p.radius.max())
         self.v_max = float(v_max)
         self.tmask, self.rmask = motion_masks(self.dimension)
-        self.grid = CellGrid(self.lower, self.upper, float(p.radius.max()), self.skin)
+        self.grid = CellGrid(self.lower, self.upper, float(p.radius.max()), self.skin, len(p))
         self.wall_hist = np.zeros((len(p), len(self.wall_arrays.kind), 3))
         self.neighbors = self.grid.build(p.arrays(), empty_neighbor_list(len(p)))
         self.time = 0.0

@@ -121,13 +121,21 @@ class CellGrid:
     """The cell list's geometry: cells of size ``2 r_max + skin`` over the domain
     box (one cell across a flat axis)."""
 
-    def __init__(self, lower, upper, r_max: float, skin: float):
+    def __init__(self, lower, upper, r_max: float, skin: float, n_particles: int = 1):
         self.lower = np.asarray(lower, np.float64)
         self.upper = np.asarray(upper, np.float64)
         self.skin = float(skin)
         self.size = 2.0 * r_max + self.skin
         extent = self.upper - self.lower
-        self.shape = np.maximum(1, np.floor(extent / self.size).astype(np.int64))
+        # A few particles in a large domain would make a huge, empty grid:
+        # cap the cell count at ~8 per particle by enlarging the cells (any
+        # size >= the cut-off is correct; larger only costs more distance checks).
+        max_cells = max(1000, 8 * n_particles)
+        while True:
+            self.shape = np.maximum(1, np.floor(extent / self.size).astype(np.int64))
+            if np.prod(self.shape.astype(float)) <= max_cells:
+                break
+            self.size *= 1.25
 
     def build(self, p, old: NeighborList) -> NeighborList:
         return _build(p, old, self.lower, 1.0 / self.size, self.shape, self.skin)

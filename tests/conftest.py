@@ -1,0 +1,34 @@
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+VALIDATION_DATA = SHARED / "validation-data"
+LOCAL_DATA = Path(__file__).resolve().parent / "data"
+
+R = 0.0025                                   # bead radius [m]
+RHO = 2500.0                                 # glass [kg/m^3]
+MASS = RHO * 4.0 / 3.0 * math.pi * R ** 3    # bead mass [kg]
+
+
+def data_file(name: str) -> Path:
+    """Reference data: the project's copy (tests/data) or ../shared/validation-data."""
+    for base in (LOCAL_DATA, VALIDATION_DATA):
+        if (base / name).exists():
+            return base / name
+    pytest.skip(f"reference data {name} not found")
+
+
+@pytest.fixture(params=[2, 3], ids=["2D", "3D"])
+def dimension(request):
+    return request.param
+
+
+def read_csv_comments(path: Path) -> dict:
+    """Columns of a CSV whose comment lines start with '#' (source and caveats)."""
+    lines = [ln for ln in Path(path).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    names = [n.strip() for n in lines[0].split(",")]
+    rows = [[float(v) for v in ln.split(",")] for ln in lines[1:]]
+    return {n: np.array(col) for n, col in zip(names, zip(*rows))}

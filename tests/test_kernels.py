@@ -1,0 +1,133 @@
+"""Every Numba kernel against a plain NumPy reference on a random pack."""
+import numpy as np
+import pytest
+
+from dumpflow.particles import (HertzMindlin, LinearSpringDashpot, ParticleSet, PlaneWall, PolygonWall,
+                                SegmentWall)
+from dumpflow.particles.forces import contact_forces
+from dumpflow.particles.neighbors import CellGrid, empty_neighbor_list
+from dumpflow.particles.tangential import NoRollingResistance
+from dumpflow.particles.walls import wall_arrays
+
+from . import reference_numpy as ref
+from .conftest import R
+
+
+def random_pack(n=300, seed=0):
+    rng = np.random.default_rng(seed)
+    # a dense random cloud: many overlaps, some deep
+    pos = rng.random((n, 3)) * np.array([0.04, 0.04, 0.02])
+    radius = R * (0.8 + 0.4 * rng.random(n))
+    mobile = rng.random(n) > 0.1
+    p = ParticleSet(pos, radius, 2500.0, mobile=mobile, vel=rng.normal(0, 0.3, (n, 3)),
+                    omega=rng.normal(0, 50.0, (n, 3)))
+    return p, rng
+
+
+WALLS = [PlaneWall(point=(0, 0.001, 0), normal=(0, 1, 0)),
+         SegmentWall(a=(0.0, 0.02, 0.01), b=(0.04, 0.025, 0.01)),
+         PolygonWall(vertices=[(0.0, 0.0, 0.018), (0.04, 0.0, 0.018), (0.04, 0.04, 0.018), (0.0, 0.04, 0.018)])]
+
+
+@pytest.mark.parametrize("law", [LinearSpringDashpot(), LinearSpringDashpot(friction=0.05),
+                                 HertzMindlin(youngs_modulus=5e6, restitution=0.5)],
+                         ids=["linear", "linear-sliding", "hertz"])
+def test_contact_kernel_matches_numpy_reference(law):
+    p, rng = random_pack()
+    skin = 0.0005
+    grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p))
+    nl = grid.build(p.arrays(), empty_neighbor_list(len(p)))
+    owner = np.repeat(np.arange(len(p)), np.diff(nl.offsets))
+    key = {(a, b): s for a, b, s in zip(owner, nl.index, range(len(nl.index)))}
+    pairs = np.array([(s, key[(b, a)]) for (a, b), s in key.items() if a < b and (b, a) in key])
+    s1, s2 = pairs.T
+    # random histories, opposite in the two entries of a pair as the kernel keeps them
+    nl.history[:] = rng.normal(0, 2e-5, nl.history.shape)
+    nl.history[s2] = -nl.history[s1]
+    walls, _ = wall_arrays(WALLS)
+    wall_hist = rng.normal(0, 2e-5, (len(p), len(walls.kind), 3))
+    hist0, whist0 = nl.history.copy(), wall_hist.copy()
+    dt = 1e-5
+    g = np.array([0, -9.81, 0])
+    ext = rng.normal(0, 1e-3, (len(p), 3))
+    force, torque, csum = np.zeros((len(p), 3)), np.zeros((len(p), 3)), np.zeros((len(p), 3))
+    contact_forces(p.arrays(), nl, walls, wall_hist, law.params(), NoRollingResistance().params(), dt, g,
+                   ext, force, torque, csum)
+
+    # reference: every listed pair in contact, then every wall contact
+    lawfn = ref.linear_law if law.law == "linear" else ref.hertz_law
+    prm = law.params()
+    F = np.zeros_like(force)
+    T = np.zeros_like(torque)
+    H = hist0.copy()
+    j = nl.index
+    d = p.pos[j] - p.pos[owner]
+    dist = np.linalg.norm(d, axis=1)
+    rs = p.radius[owner] + p.radius[j]
+    touch = dist < rs
+    H[~touch] = 0.0
+    i, jj = owner[touch], j[touch]
+    n = d[touch] / dist[touch, None]
+    m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[jj])
+    r_eff = p.radius[i] * p.radius[jj] / rs[touch]
+    f, t, h = ref.contact_batch(lawfn, prm, dt, n, rs[touch] - dist[touch], p.radius[i], p.radius[jj], m_eff, r_eff,
+                                p.vel[i] - p.vel[jj], p.omega[i], p.omega[jj], hist0[touch])
+    np.add.at(F, i, f)
+    np.add.at(T, i, t)
+    H[touch] = h
+    WH = whist0.copy()
+    for a in range(len(p)):
+        for w in range(len(walls.kind)):
+            nv, dd = ref.closest_point(walls.kind[w], walls.point[w], walls.normal[w],
+                                       walls.verts[w, :walls.nverts[w]], p.pos[a])
+            if dd >= p.radius[a]:
+                WH[a, w] = 0.0
+                continue
+            f, t, h = ref.contact_batch(lawfn, prm, dt, nv[None], np.array([p.radius[a] - dd]), p.radius[a:a + 1],
+                                        np.zeros(1), p.mass[a:a + 1], p.radius[a:a + 1], p.vel[a:a + 1],
+                                        p.omega[a:a + 1], np.zeros((1, 3)), whist0[a, w][None])
+            F[a] += f[0]
+            T[a] += t[0]
+            WH[a, w] = h[0]
+    mob = p.mobile
+    C = F.copy()
+    F = F + p.mass[:, None] * g + ext
+    assert touch.sum() > 500 and (np.abs(WH - whist0).max() > 0)      # the test exercises contacts
+    scale = np.abs(F[mob]).max()
+    np.testing.assert_allclose(force[mob], F[mob], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(csum[mob], C[mob], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(torque[mob], T[mob], rtol=0, atol=1e-12 * np.abs(T[mob]).max())
+    rows = np.repeat(mob, np.diff(nl.offsets))
+    np.testing.assert_allclose(nl.history[rows], H[rows], rtol=0, atol=1e-12 * np.abs(H).max())
+    np.testing.assert_allclose(wall_hist[mob], WH[mob], rtol=0, atol=1e-12 * np.abs(WH).max())
+    # the two list entries of a mobile pair stay exactly opposite, and so do the forces
+    assert len(s1) > 300
+    assert np.array_equal(nl.history[s1], -nl.history[s2])
+
+
+def test_neighbor_list_matches_brute_force_and_keeps_history():
+    p, rng = random_pack(400, seed=3)
+    skin = 0.0004
+    grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p))
+    nl = grid.build(p.arrays(), empty_neighbor_list(len(p)))
+    d = np.linalg.norm(p.pos[:, None] - p.pos[None], axis=2)
+    cut = p.radius[:, None] + p.radius[None] + skin
+    for i in range(len(p)):
+        listed = set(nl.index[nl.offsets[i]:nl.offsets[i + 1]])
+        expect = set(np.flatnonzero((d[i] < cut[i]) & (np.arange(len(p)) != i))) if p.mobile[i] else set()
+        assert listed == expect
+    nl.history[:] = rng.normal(size=nl.history.shape)
+    before = {(i, j): nl.history[s].copy() for i in range(len(p))
+              for s, j in zip(range(nl.offsets[i], nl.offsets[i + 1]), nl.index[nl.offsets[i]:nl.offsets[i + 1]])}
+    p.pos += rng.normal(0, 1e-4, p.pos.shape)        # move, then rebuild
+    nl2 = grid.build(p.arrays(), nl)
+    kept = 0
+    for i in range(len(p)):
+        for s in range(nl2.offsets[i], nl2.offsets[i + 1]):
+            j = nl2.index[s]
+            if (i, j) in before:
+                assert np.array_equal(nl2.history[s], before[(i, j)])
+                kept += 1
+            else:
+                assert np.all(nl2.history[s] == 0.0)
+    assert kept > 1000
