@@ -15,7 +15,7 @@ from ..particles.contact_laws import HertzMindlin, LinearSpringDashpot
 from ..particles.fixed import FixedParticleLine
 from ..particles.insertion import RandomFill
 from ..particles.tangential import ConstantRollingTorque, NoRollingResistance
-from ..particles.walls import Wall
+from ..particles.walls import Wall, check_box_order
 
 Vec3 = tuple[float, float, float]
 
@@ -33,9 +33,7 @@ class Domain(_Section):
 
     @model_validator(mode="after")
     def _order(self):
-        for a, lo, hi in zip("xyz", self.lower, self.upper):
-            if hi < lo:
-                raise ValueError(f"upper {a} = {hi} is below lower {a} = {lo}")
+        check_box_order(self.lower, self.upper, "domain")
         return self
 
 

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 
+from ..particles.neighbors import CellGrid
 from ..particles.timestep import dem_time_step_limit
 
 
@@ -17,9 +18,8 @@ def derived_numbers(case) -> dict:
     dt = lim.dt_max if d.dt == "auto" else float(d.dt)
     n_fixed = sum(len(line.positions()) for line in case.fixed_particles)
     skin = d.skin if d.skin is not None else 0.1 * p.diameter
-    ext = np.asarray(case.domain.upper) - np.asarray(case.domain.lower)
-    cells = np.maximum(1, np.floor(ext / (p.diameter + skin))).astype(int)
     n = p.count + n_fixed
+    cells = CellGrid(case.domain.lower, case.domain.upper, r, skin, n).shape
     # particle arrays (~30 doubles), ~14 list entries of 4 doubles, cell heads
     memory = n * (30 * 8 + 14 * 4 * 8) + int(np.prod(cells)) * 8
     steps = int(round(case.time.end / dt))

@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..errors import DumpflowError
-from .walls import wall_arrays
+from .walls import check_box_order, wall_arrays
 
 Vec3 = tuple[float, float, float]
 
@@ -32,9 +32,7 @@ class RandomFill(BaseModel):
 
     @model_validator(mode="after")
     def _order(self):
-        for a, lo, hi in zip("xyz", self.lower, self.upper):
-            if hi < lo:
-                raise ValueError(f"insertion region: upper {a} = {hi} is below lower {a} = {lo}")
+        check_box_order(self.lower, self.upper, "insertion region")
         return self
 
 

@@ -29,6 +29,13 @@ MAX_VERTICES = 8
 WallArrays = namedtuple("WallArrays", "kind point normal verts nverts enabled")
 
 
+def check_box_order(lower, upper, label: str) -> None:
+    """Raise ValueError (a schema message) unless upper >= lower on every axis."""
+    for a, lo, hi in zip("xyz", lower, upper):
+        if hi < lo:
+            raise ValueError(f"{label}: upper {a} = {hi} is below lower {a} = {lo}")
+
+
 class _Wall(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     name: str = Field("", description="label, e.g. 'gate' for a wall removed at release")
@@ -110,9 +117,7 @@ class BoxWalls(_Wall):
 
     @model_validator(mode="after")
     def _order(self):
-        for a, lo, hi in zip("xyz", self.lower, self.upper):
-            if hi < lo:
-                raise ValueError(f"box wall: upper {a} = {hi} is below lower {a} = {lo}")
+        check_box_order(self.lower, self.upper, "box wall")
         return self
 
     def rows(self):
