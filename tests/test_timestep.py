@@ -48,3 +48,14 @@ def test_auto_step_and_refusal_above_the_limit():
     assert lim.damping_ratio_tangential == pytest.approx(2.93, abs=0.01)
     with pytest.raises(DumpflowError, match=r"dem.dt = .* above the stable limit"):
         DEMModel(ParticleSet(np.zeros((1, 3)), R, 2500.0), [], dt=2 * lim.dt_max)
+
+
+def test_a_diverging_run_stops_with_when_and_where():
+    from dumpflow.errors import SimulationDiverged
+    law = LinearSpringDashpot()
+    p = ParticleSet(np.array([[0.0, R - 3 * MASS * 9.81 / law.k_n, 0.0], [0.0, 3 * R - 1e-4, 0.0]]), R, 2500.0)
+    m = DEMModel(p, [PlaneWall(point=(0, 0, 0), normal=(0, 1, 0))], contact=law, dimension=3,
+                 domain=((-1, -1, -1), (1, 1, 1)), v_max=5.0)
+    m.dt = 20 * stability_bound(254.35, 0.46, 0.5 * MASS)     # far past the limit
+    with pytest.raises(SimulationDiverged, match=r"diverged at t = .* particle \d+ at"):
+        m.step(10000)

@@ -30,7 +30,7 @@ def integrate(p, force, torque, dt, tmask, rmask, lower, upper, nl_ref, half_ski
     n = pos.shape[0]
     moved = 0
     newly_lost = 0
-    bad = np.full(n, False)
+    n_bad = 0
     hs2 = half_skin * half_skin
     vmax2 = v_max * v_max
     for i in prange(n):
@@ -50,7 +50,7 @@ def integrate(p, force, torque, dt, tmask, rmask, lower, upper, nl_ref, half_ski
             if tmask[a] != 0.0 and (pos[i, a] < lower[a] or pos[i, a] > upper[a]):
                 out = True
         if not (v2 <= vmax2):           # catches NaN too
-            bad[i] = True
+            n_bad += 1
         if d2 > hs2:
             moved += 1
         if out:
@@ -58,10 +58,13 @@ def integrate(p, force, torque, dt, tmask, rmask, lower, upper, nl_ref, half_ski
             lost[i] = True
             newly_lost += 1
     first_bad = -1
-    for i in range(n):
-        if bad[i]:
-            first_bad = i
-            break
+    if n_bad > 0:                       # rare: find the first offender for the message
+        for i in range(n):
+            if p.mobile[i] and p.active[i]:
+                v2 = vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2
+                if not (v2 <= vmax2):
+                    first_bad = i
+                    break
     return moved, newly_lost, first_bad
 
 
