@@ -96,7 +96,6 @@ def test_particle_overlapping_a_wall_is_refused():
 
 def test_threading_layer_is_not_tbb():
     import numba
-    from dumpflow.particles.integrator import integrate  # noqa: F401 - a parallel kernel has run by now
     from dumpflow.case import build_model, load_case
     m = build_model(load_case("settle-slab", ["particles.count=20"]))
     m.step(1)

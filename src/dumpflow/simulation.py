@@ -10,7 +10,6 @@ or diverges, with ``status`` saying which.
 from __future__ import annotations
 
 import signal
-import sys
 import time as _time
 from pathlib import Path
 
@@ -192,7 +191,3 @@ def _raise_interrupted(signum, frame):
 def _main_thread() -> bool:
     import threading
     return threading.current_thread() is threading.main_thread()
-
-
-def log(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)

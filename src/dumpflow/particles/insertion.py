@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..errors import DumpflowError
-from .walls import check_box_order, wall_arrays
+from .walls import check_box_order, wall_arrays, wall_direction
 
 Vec3 = tuple[float, float, float]
 
@@ -111,7 +111,6 @@ def random_fill(spec: RandomFill, count: int, radius: float, walls=(), fixed_pos
 
 
 def _wall_dir(wa, w, x):
-    from .walls import wall_direction
     return wall_direction(w, wa, float(x[0]), float(x[1]), float(x[2]))
 
 
