@@ -1,0 +1,159 @@
+"""The free surface: volume of fluid, THINC reconstruction, conservative split.
+
+The water fraction F (``water_fraction``, 1 in water, 0 in air) is carried by
+
+    dF/dt + div(F u) = F div(u)          (= 0 for incompressible flow)
+
+one axis at a time (Strang-like alternation of the order every step).  In
+each sweep the flux through a face is the water volume of the swept region
+of the upwind cell, reconstructed there by THINC, a hyperbolic-tangent step
+(Xiao, Honma & Kono 2005, Int. J. Numer. Meth. Fluids 48):
+
+    H(xi) = 1/2 (1 + gamma tanh(beta (xi - xi_c))),   xi in [0, 1] across the cell,
+
+gamma = +-1 the side of the water, xi_c chosen so that the cell average is F,
+and the steepness weighted by the interface normal n = grad F / |grad F|
+along the sweep axis (THINC/SW, Xiao, Ii & Chen 2011, J. Comput. Phys. 230):
+beta_d = beta |n_d|, beta = 3.5 (the interface spans about three cells).
+The weighting matters: with a constant beta an interface nearly parallel to
+the sweep gets a step along it from tiny column-to-column differences, which
+roughened a small sloshing wave at the grid scale within one period.  The sweep
+update uses the dilation term of Weymouth & Yue (2010, J. Comput. Phys. 229)
+with the cell-centred indicator c = [F^n > 1/2] frozen over the whole step:
+
+    F* = F - dt/V (sum of fluxes out - in) + c dt/V (sum A u)_d
+
+so that the sweeps add up to exact conservation when the velocity is
+divergence-free, and F stays within [0, 1] for a Courant number below 1/2
+per axis.  Air is a light second fluid (see ``properties.py``).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._numba import njit
+
+F_EPS = 1e-8     # a cell this close to empty or full is advected as uniform
+BETA_MIN = 1e-2  # below this steepness the profile is flat: uniform flux (and no round-off in xi_c)
+
+
+@njit
+def normal_component(F, I, J, K, d, g):
+    """|n_d| of the interface normal from central differences of F (index space)."""
+    gx = 0.5 * (F[I + 1, J, K] - F[I - 1, J, K])
+    gy = 0.5 * (F[I, J + 1, K] - F[I, J - 1, K])
+    gz = 0.5 * (F[I, J, K + 1] - F[I, J, K - 1]) if g[2] > 0 else 0.0
+    m = math.sqrt(gx * gx + gy * gy + gz * gz)
+    if m == 0.0:
+        return 0.0
+    return abs(gx if d == 0 else (gy if d == 1 else gz)) / m
+
+
+@njit
+def _lncosh(z):
+    a = abs(z)
+    return a + math.log1p(math.exp(-2.0 * a)) - math.log(2.0)
+
+
+@njit
+def thinc_flux_fraction(F, f_lo, f_hi, c, beta, downstream_high):
+    """Water volume leaving a donor cell through one face, as a fraction of its volume.
+
+    ``F`` the donor's water fraction, ``f_lo``/``f_hi`` its neighbours along
+    the sweep axis, ``c`` the Courant number |u| dt / width (0 <= c <= 1),
+    ``downstream_high`` whether the face is on the donor's high side.
+    Returns  integral of H over the swept part of [0, 1]  (Xiao et al. 2005, eq. 9-10).
+    """
+    if F < F_EPS or F > 1.0 - F_EPS or beta < BETA_MIN:
+        return F * c
+    diff = f_hi - f_lo
+    if diff == 0.0:
+        return F * c
+    gamma = 1.0 if diff > 0.0 else -1.0
+    # xi_c from the cell average: cosh(b(1-xc))/cosh(b xc) = Q, Q = exp(2 b gamma (F - 1/2))
+    E = math.exp(beta)
+    Q = math.exp(2.0 * beta * gamma * (F - 0.5))
+    T = (E - Q) / (Q - 1.0 / E)
+    xc = math.log(T) / (2.0 * beta)
+    if downstream_high:
+        # swept region xi in [1 - c, 1]
+        return 0.5 * c + gamma / (2.0 * beta) * (_lncosh(beta * (1.0 - xc)) - _lncosh(beta * (1.0 - c - xc)))
+    # swept region xi in [0, c]
+    return 0.5 * c + gamma / (2.0 * beta) * (_lncosh(beta * (c - xc)) - _lncosh(-beta * xc))
+
+
+@njit
+def vof_sweep(F, indicator, vel, d, open_face, area, width, volume, fluid, g, n, dt, beta, flux):
+    """One directional sweep of the water fraction along axis d (in place)."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    di, dj, dk = int(d == 0), int(d == 1), int(d == 2)
+    ni, nj, nk = nx + di, ny + dj, nz + dk
+    for i in range(ni):
+        for j in range(nj):
+            for k in range(nk):
+                I, J, K = i + gx, j + gy, k + gz
+                un = vel[I, J, K]
+                if open_face[I, J, K] <= 0.0 or un == 0.0:
+                    flux[I, J, K] = 0.0
+                    continue
+                if un > 0.0:
+                    Id, Jd, Kd = I - di, J - dj, K - dk     # donor below the face
+                    high = True
+                else:
+                    Id, Jd, Kd = I, J, K
+                    high = False
+                w = width[Id if d == 0 else (Jd if d == 1 else Kd)]
+                c = abs(un) * dt / w
+                bd = beta * normal_component(F, Id, Jd, Kd, d, g)
+                frac = thinc_flux_fraction(F[Id, Jd, Kd], F[Id - di, Jd - dj, Kd - dk],
+                                           F[Id + di, Jd + dj, Kd + dk], c, bd, high)
+                # volume [m^3] crossing the face in the direction of the flow, signed along +d
+                flux[I, J, K] = math.copysign(frac * volume[Id, Jd, Kd], un)
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                I, J, K = i + gx, j + gy, k + gz
+                if not fluid[I, J, K]:
+                    continue
+                V = volume[I, J, K]
+                net = flux[I + di, J + dj, K + dk] - flux[I, J, K]
+                dil = dt * (area[I + di, J + dj, K + dk] * vel[I + di, J + dj, K + dk]
+                            - area[I, J, K] * vel[I, J, K])
+                F[I, J, K] += (-net + indicator[I, J, K] * dil) / V
+
+
+@njit
+def set_indicator(F, indicator):
+    for idx in range(F.size):
+        indicator.flat[idx] = 1.0 if F.flat[idx] > 0.5 else 0.0
+
+
+class THINCVOF:
+    """Volume of fluid with THINC reconstruction and the Weymouth-Yue split.
+
+    ``beta``: interface sharpness of the THINC profile [-] (3.5 in Xiao et al.).
+    """
+
+    name = "thinc"
+
+    def __init__(self, beta=3.5):
+        self.beta = float(beta)
+        self.sweep_count = 0
+
+    def advect(self, grid, F, vel, dt, work):
+        from ..grid import fill_scalar_ghosts
+        indicator, flux = work["indicator"], work["flux"]
+        set_indicator(F, indicator)
+        axes = [d for d in range(3) if grid.active[d]]
+        if self.sweep_count % 2:
+            axes = axes[::-1]
+        self.sweep_count += 1
+        g, n = np.array(grid.g), np.array(grid.n)
+        for d in axes:
+            fill_scalar_ghosts(F, g, n)
+            vof_sweep(F, indicator, vel[d], d, grid.open_face[d], grid.area[d], grid.width[d], grid.volume,
+                      grid.fluid_cell, g, n, dt, self.beta, flux[d])
+        fill_scalar_ghosts(F, g, n)

@@ -1,0 +1,261 @@
+"""FluidModel: the liquid phase assembled from its parts, and its time step.
+
+One fluid step, written out once as named phases:
+
+    1. time step      adaptive: advective CFL, viscous and gravity-wave limits, a maximum
+    2. free surface   water fraction carried by u^n (``free_surface``)
+    3. properties     mixture density and viscosity at cells and faces (``properties``)
+    4. viscosity      a (mu + mu_t), wall functions in the ghosts (``turbulence``)
+    5. momentum       predictor u* with gravity and the coupling source (``momentum``)
+    6. projection     pressure so that div(a u) = -da/dt, velocity corrected (``pressure``)
+    7. turbulence     k and epsilon transported with u^(n+1)
+    8. checks         NaN or a velocity past ``v_max`` stops the run with when and where
+
+The coupling of the later issue fills ``void_fraction``, ``dvoid_dt`` and
+``source`` (zero here: no particles) and calls the same step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import SimulationDiverged
+from ..grid import fill_scalar_ghosts, fill_velocity_ghosts
+from .advection import Upwind
+from .free_surface import THINCVOF
+from .momentum import predictor
+from .pressure import HSMAC, MultigridPCG, PressureProblem
+from .properties import Fluids, face_average, face_density, mixture_cells
+from .turbulence import Laminar
+
+
+class FluidState:
+    """Arrays of the liquid phase on a grid (padded, see ``grid.py``)."""
+
+    def __init__(self, grid, gravity):
+        self.grid = grid
+        self.gravity = np.asarray(gravity, np.float64)
+        self.gravity_magnitude = float(np.linalg.norm(self.gravity))
+        self.vel = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
+        self.ustar = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
+        self.source = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
+        self.rho_face = tuple(np.ones(grid.face_shape(d)) for d in range(3))
+        self.alpha_face = tuple(np.ones(grid.face_shape(d)) for d in range(3))
+        self.F = grid.cells(0.0)
+        self.alpha = grid.cells(1.0)
+        self.dvoid_dt = grid.cells(0.0)
+        self.rho = grid.cells(1.0)
+        self.mu = grid.cells(0.0)
+        self.mu_t = grid.cells(0.0)
+        self.mu_alpha = grid.cells(0.0)
+        self.k = grid.cells(0.0)
+        self.eps = grid.cells(1.0)
+        self.work = {name: grid.cells(0.0) for name in ("adv_k", "adv_e", "s2", "k_new", "e_new", "indicator")}
+        self.work["flux"] = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
+
+
+class FluidModel:
+    """Water and air on a staggered grid with a VOF surface.
+
+    Parameters: ``grid`` (Grid), ``water_fraction`` (compact cells, from
+    ``initial.initial_water_fraction``), ``fluids`` (Fluids), ``gravity``
+    [m/s^2], ``advection`` (Upwind | TVD), ``pressure`` (MultigridPCG |
+    HSMAC), ``free_surface`` (THINCVOF), ``turbulence`` (Laminar | KEpsilon),
+    ``cfl`` the largest sum over axes of |u| dt / h [-], ``max_dt`` [s],
+    ``v_max`` [m/s] a speed that stops the run as diverged.
+    """
+
+    def __init__(self, grid, water_fraction, fluids=None, gravity=(0.0, -9.81, 0.0), advection=None,
+                 pressure=None, free_surface=None, turbulence=None, cfl=0.4, max_dt=0.01, v_max=50.0):
+        self.grid = grid
+        self.fluids = fluids or Fluids()
+        self.advection = advection or Upwind()
+        self.pressure = pressure or MultigridPCG()
+        self.free_surface = free_surface or THINCVOF()
+        self.turbulence = turbulence or Laminar()
+        self.cfl, self.max_dt, self.v_max = float(cfl), float(max_dt), float(v_max)
+        self.state = s = FluidState(grid, gravity)
+        s.F[grid.interior()] = water_fraction
+        self._g, self._n = np.array(grid.g), np.array(grid.n)
+        fill_scalar_ghosts(s.F, self._g, self._n)
+        self.problem = PressureProblem(grid)
+        self.singular = not any(k == 2 for k in grid.side_kind)
+        self.turbulence.initialise(s, grid)
+        self._scheme = self.advection.params()
+        self.time = 0.0
+        self.steps = 0
+        self.dt = 0.0
+        self._dt_free = 0.0          # the last step before clipping to an output time
+        self.dt_limited_by = ""
+        self.last_solve = (0, 0.0)
+        self.solve_iterations = 0
+        self.phase_time = {k: 0.0 for k in ("free_surface", "properties", "momentum", "projection", "turbulence")}
+        self._properties()
+        self.initial_water_volume = self.water_volume()
+
+    # -- diagnostics ------------------------------------------------------------------
+    def water_volume(self) -> float:
+        """Water volume [m^3] (2D: per metre of depth)."""
+        gr = self.grid
+        sl = gr.interior()
+        return float((self.state.F[sl] * gr.volume[sl] * (~gr.solid)).sum())
+
+    def water_fraction(self) -> np.ndarray:
+        return self.state.F[self.grid.interior()]
+
+    def cell_velocity(self) -> np.ndarray:
+        """Velocity at cell centres (nx, ny, nz, 3) [m/s]."""
+        gr, s = self.grid, self.state
+        out = np.zeros(gr.n + (3,))
+        for d in range(3):
+            sl_lo = list(gr.interior())
+            sl_hi = list(gr.interior())
+            g, n = gr.g[d], gr.n[d]
+            sl_lo[d] = slice(g, g + n)
+            sl_hi[d] = slice(g + 1, g + n + 1)
+            out[..., d] = 0.5 * (s.vel[d][tuple(sl_lo)] + s.vel[d][tuple(sl_hi)])
+        return out
+
+    def max_speed(self) -> float:
+        return float(np.sqrt((self.cell_velocity() ** 2).sum(axis=-1)).max())
+
+    # -- phases -----------------------------------------------------------------------
+    def _choose_dt(self, t_limit: float) -> float:
+        gr, s = self.grid, self.state
+        rate = np.zeros(gr.shape)
+        for d in range(3):
+            if not gr.active[d]:
+                continue
+            a = np.abs(s.vel[d])
+            lo = [slice(None)] * 3
+            hi = [slice(None)] * 3
+            lo[d] = slice(0, -1)
+            hi[d] = slice(1, None)
+            shp = [1, 1, 1]
+            shp[d] = -1
+            rate += np.maximum(a[tuple(lo)], a[tuple(hi)]) / gr.width[d].reshape(shp)
+        r = float(rate[gr.interior()].max())
+        limits = {"max_dt": self.max_dt}
+        if r > 0:
+            limits["advective CFL"] = self.cfl / r
+        h = [gr.width[d][gr.g[d]:gr.g[d] + gr.n[d]] for d in range(3) if gr.active[d]]
+        inv_h2 = sum(float((1.0 / hh ** 2).max()) for hh in h)
+        sl = gr.interior()
+        nu = float(((s.mu[sl] + s.mu_t[sl]) / s.rho[sl]).max())
+        if nu > 0:
+            limits["viscous"] = 0.5 / (nu * inv_h2 * 2.0)
+        height = gr.upper[1] - gr.lower[1]
+        if s.gravity_magnitude > 0:
+            limits["gravity wave"] = self.cfl * min(float(hh.min()) for hh in h) / math.sqrt(s.gravity_magnitude * height)
+        if self._dt_free > 0:
+            limits["growth"] = 1.2 * self._dt_free
+        name = min(limits, key=limits.get)
+        dt = self._dt_free = limits[name]
+        if t_limit - self.time < dt * (1 + 1e-9):
+            dt, name = t_limit - self.time, name + " (output time)"
+        self.dt_limited_by = name
+        return dt
+
+    def _properties(self):
+        s, gr, f = self.state, self.grid, self.fluids
+        mixture_cells(s.F, f.water_density, f.air_density, f.water_viscosity, f.air_viscosity, s.rho, s.mu)
+        for d in range(3):
+            face_density(s.F, d, gr.width[d], f.water_density, f.air_density, s.rho_face[d])
+            face_average(s.alpha, d, s.alpha_face[d])
+
+    def _viscosity(self):
+        s, gr = self.state, self.grid
+        self.turbulence.eddy_viscosity(s, gr, s.mu_t)
+        np.multiply(s.mu + s.mu_t, s.alpha, out=s.mu_alpha)
+        fill_scalar_ghosts(s.mu_alpha, self._g, self._n)
+        self.turbulence.wall_viscosity(s, gr, s.mu_alpha)
+
+    def _fill_velocity_ghosts(self, vel):
+        for d in range(3):
+            if self.grid.active[d]:
+                fill_velocity_ghosts(vel[d], d, self._g, self._n, self.grid.side_kind)
+
+    def _momentum(self, dt):
+        s, gr = self.state, self.grid
+        self._fill_velocity_ghosts(s.vel)
+        active = np.array(gr.active)
+        for d in range(3):
+            if gr.active[d]:
+                predictor(self._scheme, d, s.vel, s.rho_face[d], s.alpha_face[d], s.mu_alpha, tuple(gr.width),
+                          tuple(gr.dist), tuple(gr.area), gr.open_face[d], float(s.gravity[d]), s.source[d],
+                          self._g, self._n, active, dt, s.ustar[d])
+
+    def _projection(self, dt):
+        s, pb = self.state, self.problem
+        pb.assemble(s.rho_face, s.alpha_face, dt)
+        if isinstance(self.pressure, HSMAC):
+            for d in range(3):
+                s.vel[d][...] = s.ustar[d]
+            pb.correct(s.vel, s.rho_face, dt)          # start from last step's pressure
+            it, err = self.pressure.solve_velocity(pb, s.vel, s.rho_face, s.alpha_face, s.dvoid_dt, dt)
+        else:
+            pb.divergence(s.ustar, s.alpha_face, s.dvoid_dt, out=pb.rhs)
+            pb.rhs *= -1.0
+            it, err = self.pressure.solve(pb, dt, self.singular)
+            for d in range(3):
+                s.vel[d][...] = s.ustar[d]
+            pb.correct(s.vel, s.rho_face, dt)
+        self.last_solve = (it, err)
+        self.solve_iterations += it
+        if not err <= self.pressure.tolerance:
+            raise SimulationDiverged(
+                f"the pressure solve ({self.pressure.name}) did not converge at t = {self.time:.6g} s "
+                f"(step {self.steps + 1}, dt {dt:.3g} s): residual {err:.3g} after {it} iterations "
+                f"(tolerance {self.pressure.tolerance:g}); raise fluid.pressure.max_iterations or lower fluid.cfl")
+
+    def _check(self):
+        s, gr = self.state, self.grid
+        for d in range(3):
+            if not gr.active[d]:
+                continue
+            a = s.vel[d][gr.interior_faces(d)]
+            bad = ~np.isfinite(a) | (np.abs(a) > self.v_max)
+            if bad.any():
+                idx = np.unravel_index(int(np.argmax(bad)), a.shape)
+                where = tuple(float(gr.faces[e][idx[e]] if e == d else gr.centres[e][min(idx[e], gr.n[e] - 1)])
+                              for e in range(3))
+                raise SimulationDiverged(
+                    f"the flow diverged at t = {self.time:.6g} s (step {self.steps}): velocity component "
+                    f"{'xyz'[d]} = {a[idx]:.4g} m/s at {tuple(round(w, 5) for w in where)} m "
+                    f"(limit fluid.v_max = {self.v_max:g} m/s); lower fluid.cfl or fluid.max_dt")
+
+    # -- the step ---------------------------------------------------------------------
+    def step(self, t_limit: float = math.inf) -> float:
+        """One fluid step, no later than ``t_limit``; returns its dt [s]."""
+        import time as _t
+        s, gr = self.state, self.grid
+        dt = self._choose_dt(t_limit)
+        c0 = _t.perf_counter()
+        self.free_surface.advect(gr, s.F, s.vel, dt, {"indicator": s.work["indicator"], "flux": s.work["flux"]})
+        c1 = _t.perf_counter()
+        self._properties()
+        self._viscosity()
+        c2 = _t.perf_counter()
+        self._momentum(dt)
+        c3 = _t.perf_counter()
+        self._projection(dt)
+        c4 = _t.perf_counter()
+        self._fill_velocity_ghosts(s.vel)
+        self.turbulence.transport(s, gr, dt, self._scheme)
+        c5 = _t.perf_counter()
+        pt = self.phase_time
+        pt["free_surface"] += c1 - c0
+        pt["properties"] += c2 - c1
+        pt["momentum"] += c3 - c2
+        pt["projection"] += c4 - c3
+        pt["turbulence"] += c5 - c4
+        self.time += dt
+        self.steps += 1
+        self.dt = dt
+        self._check()
+        return dt
+
+    def advance_to(self, t: float) -> None:
+        while self.time < t - 1e-12:
+            self.step(t)

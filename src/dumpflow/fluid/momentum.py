@@ -1,0 +1,116 @@
+"""Momentum predictor on the staggered control volumes (SPEC eq. 7).
+
+Divided by rho a (a = void_fraction) and with continuity (eq. 6) the
+volume-averaged momentum equation reads
+
+    Du/Dt = -grad(p)/rho + g + div[a (mu + mu_t)(grad u + grad u^T)] / (rho a) + S / (rho a)
+
+where S is the force density the particles exert on the fluid [N/m^3]
+(-F_D of eq. 7, zero without coupling).  The predictor advances all but the
+pressure term explicitly (Euler, as the paper):
+
+    u*_f = u_f + dt [ -(u.grad)u + viscous/(rho_f a_f) + g + S_f/(rho_f a_f) ]
+
+and the projection adds the pressure.  The advection term uses the scheme
+of ``advection.py`` on the face's own control volume; the viscous term is the
+divergence of the full stress with the viscosity at cells (normal stress) and
+averaged over the four cells around an edge (shear stress).  Side walls act
+through the ghost velocities (``grid.fill_velocity_ghosts``); the wall
+functions of ``turbulence.py`` through the ghost viscosities.
+"""
+from __future__ import annotations
+
+from .._numba import njit
+from .advection import face_value
+
+
+@njit
+def _ix(d, e, I, J, K, s):
+    """(I, J, K) shifted by s along axis e."""
+    return (I + s * (e == 0), J + s * (e == 1), K + s * (e == 2))
+
+
+@njit
+def _pick(d, I, J, K):
+    return I if d == 0 else (J if d == 1 else K)
+
+
+@njit
+def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, areas, open_face, g_d,
+              source, g, n, active, dt, out):
+    """u*_d on every open face of axis d (``mu_alpha`` = a (mu + mu_t) at cells, ghosts filled)."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    U = vel[d]
+    ni, nj, nk = nx + (d == 0), ny + (d == 1), nz + (d == 2)
+    wd = widths[d]
+    dd = dists[d]
+    for i in range(ni):
+        for j in range(nj):
+            for k in range(nk):
+                I, J, K = i + gx, j + gy, k + gz
+                if open_face[I, J, K] <= 0.0:
+                    out[I, J, K] = 0.0
+                    continue
+                fd = _pick(d, I, J, K)
+                lo = _ix(d, d, I, J, K, -1)        # the cell below the face along d
+                u_f = U[I, J, K]
+                adv = 0.0
+                visc = 0.0
+                for e in range(3):
+                    if not active[e]:
+                        continue
+                    if e == d:
+                        up = _ix(d, d, I, J, K, 1)
+                        up2 = _ix(d, d, I, J, K, 2)
+                        dn = _ix(d, d, I, J, K, -1)
+                        dn2 = _ix(d, d, I, J, K, -2)
+                        u_up, u_dn = U[up], U[dn]
+                        # transport at the two cell centres bounding the control volume
+                        tp = 0.5 * (u_f + u_up)
+                        tm = 0.5 * (u_dn + u_f)
+                        if tp > 0.0:
+                            vp = face_value(params, u_dn, u_f, u_up)
+                        else:
+                            vp = face_value(params, U[up2], u_up, u_f)
+                        if tm > 0.0:
+                            vm = face_value(params, U[dn2], u_dn, u_f)
+                        else:
+                            vm = face_value(params, u_up, u_f, u_dn)
+                        adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / dd[fd]
+                        tau_hi = 2.0 * mu_alpha[I, J, K] * (u_up - u_f) / wd[fd]
+                        tau_lo = 2.0 * mu_alpha[lo] * (u_f - u_dn) / wd[fd - 1]
+                        visc += (tau_hi - tau_lo) / dd[fd]
+                    else:
+                        Ue = vel[e]
+                        fe = _pick(e, I, J, K)
+                        we = widths[e][fe]
+                        up = _ix(d, e, I, J, K, 1)
+                        up2 = _ix(d, e, I, J, K, 2)
+                        dn = _ix(d, e, I, J, K, -1)
+                        dn2 = _ix(d, e, I, J, K, -2)
+                        hi_up = _ix(d, e, I, J, K, 1)                 # e-face above the high cell
+                        lo_up = _ix(d, e, lo[0], lo[1], lo[2], 1)     # e-face above the low cell
+                        w_lo, w_hi = wd[fd - 1], wd[fd]
+                        tp = (w_lo * Ue[lo_up] + w_hi * Ue[hi_up]) / (w_lo + w_hi)
+                        tm = (w_lo * Ue[lo] + w_hi * Ue[I, J, K]) / (w_lo + w_hi)
+                        u_up, u_dn = U[up], U[dn]
+                        if tp > 0.0:
+                            vp = face_value(params, u_dn, u_f, u_up)
+                        else:
+                            vp = face_value(params, U[up2], u_up, u_f)
+                        if tm > 0.0:
+                            vm = face_value(params, U[dn2], u_dn, u_f)
+                        else:
+                            vm = face_value(params, u_up, u_f, u_dn)
+                        adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / we
+                        # shear stress on the two edges bounding the control volume along e
+                        mu_p = 0.25 * (mu_alpha[I, J, K] + mu_alpha[lo] + mu_alpha[hi_up] + mu_alpha[lo_up])
+                        lo_dn = _ix(d, e, lo[0], lo[1], lo[2], -1)
+                        mu_m = 0.25 * (mu_alpha[I, J, K] + mu_alpha[lo] + mu_alpha[dn] + mu_alpha[lo_dn])
+                        de = dists[e]
+                        tau_p = mu_p * ((u_up - u_f) / de[fe + 1] + (Ue[hi_up] - Ue[lo_up]) / dd[fd])
+                        tau_m = mu_m * ((u_f - u_dn) / de[fe] + (Ue[I, J, K] - Ue[lo]) / dd[fd])
+                        visc += (tau_p - tau_m) / we
+                ra = rho_face[I, J, K] * alpha_face[I, J, K]
+                out[I, J, K] = u_f + dt * (-adv + visc / ra + g_d + source[I, J, K] / ra)

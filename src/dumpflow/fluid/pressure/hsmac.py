@@ -1,0 +1,84 @@
+"""HSMAC: the paper's pressure-velocity iteration (Hirt & Cook 1972).
+
+Cell by cell, the pressure of cell P is corrected so that its continuity
+residual vanishes, and the velocities of its faces are corrected with it:
+
+    R_P = sum_f A_f a_f u_f + V_P d(a)/dt,     dp_P = -omega R_P / sum_f c_f,
+    u_f  += +-(dt / rho_f) dp_P / d_f          (outward faces +, inward -)
+
+with the c_f of ``operator.py``.  Sweeping until max |R_P| dt / V_P is below
+the tolerance is successive over-relaxation of exactly the pressure system
+the multigrid solver solves, so both give the same flow to the tolerance;
+HSMAC is kept as the paper's method and as a check, and is slow: its sweeps
+grow with the square of the cells across the domain.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..._numba import njit
+
+
+@njit
+def _sweeps(u0, u1, u2, p, diag, rho0, rho1, rho2, alpha0, alpha1, alpha2, area0, area1, area2,
+            pdist0, pdist1, pdist2, open0, open1, open2, dvoid_dt, volume, g, n, dt, omega, tol,
+            max_sweeps):
+    nx, ny, nz = n
+    gx, gy, gz = g
+    err = 0.0
+    for sweep in range(max_sweeps):
+        err = 0.0
+        for i in range(nx):
+            for j in range(ny):
+                for k in range(nz):
+                    dP = diag[i, j, k]
+                    if dP == 0.0:
+                        continue
+                    I, J, K = i + gx, j + gy, k + gz
+                    R = (area0[I + 1, J, K] * alpha0[I + 1, J, K] * u0[I + 1, J, K]
+                         - area0[I, J, K] * alpha0[I, J, K] * u0[I, J, K]
+                         + area1[I, J + 1, K] * alpha1[I, J + 1, K] * u1[I, J + 1, K]
+                         - area1[I, J, K] * alpha1[I, J, K] * u1[I, J, K]
+                         + area2[I, J, K + 1] * alpha2[I, J, K + 1] * u2[I, J, K + 1]
+                         - area2[I, J, K] * alpha2[I, J, K] * u2[I, J, K]
+                         + volume[I, J, K] * dvoid_dt[I, J, K])
+                    err = max(err, abs(R) * dt / volume[I, J, K])
+                    dp = -omega * R / dP
+                    p[i, j, k] += dp
+                    if open0[I + 1, J, K] > 0.0:
+                        u0[I + 1, J, K] += dt / rho0[I + 1, J, K] * dp / pdist0[I + 1]
+                    if open0[I, J, K] > 0.0:
+                        u0[I, J, K] -= dt / rho0[I, J, K] * dp / pdist0[I]
+                    if open1[I, J + 1, K] > 0.0:
+                        u1[I, J + 1, K] += dt / rho1[I, J + 1, K] * dp / pdist1[J + 1]
+                    if open1[I, J, K] > 0.0:
+                        u1[I, J, K] -= dt / rho1[I, J, K] * dp / pdist1[J]
+                    if open2[I, J, K + 1] > 0.0:
+                        u2[I, J, K + 1] += dt / rho2[I, J, K + 1] * dp / pdist2[K + 1]
+                    if open2[I, J, K] > 0.0:
+                        u2[I, J, K] -= dt / rho2[I, J, K] * dp / pdist2[K]
+        if err <= tol:
+            return sweep + 1, err
+    return max_sweeps, err
+
+
+class HSMAC:
+    """The paper's pressure iteration (Hirt & Cook 1972).
+
+    ``tolerance`` as for ``MultigridPCG`` (|div u| dt per cell, [-]);
+    ``relaxation`` the over-relaxation factor omega (1 < omega < 2);
+    ``max_iterations`` sweeps before the step is reported as not converged.
+    """
+
+    name = "hsmac"
+
+    def __init__(self, tolerance=1e-10, max_iterations=20000, relaxation=1.8):
+        self.tolerance, self.max_iterations, self.relaxation = tolerance, max_iterations, relaxation
+
+    def solve_velocity(self, problem, vel, rho_face, alpha_face, dvoid_dt, dt):
+        """Corrects ``vel`` in place and accumulates the pressure change in ``problem.p``."""
+        gr = problem.grid
+        it, err = _sweeps(*vel, problem.p, problem.diag, *rho_face, *alpha_face, *gr.area, *gr.pdist,
+                          *gr.open_face, dvoid_dt, gr.volume, np.array(gr.g), np.array(gr.n), dt,
+                          self.relaxation, self.tolerance, self.max_iterations)
+        return int(it), float(err)

@@ -1,0 +1,143 @@
+"""The discrete pressure problem of the projection step (SPEC eq. 6-7).
+
+After the momentum predictor gives face velocities u*, the pressure makes
+the volume-averaged continuity equation hold in every fluid cell P:
+
+    sum_f A_f a_f u_f  + V_P d(a)/dt = 0,   u_f = u*_f - (dt / rho_f) (p_N - p_P) / d_f
+
+(a = void_fraction, outward face sums).  Substituting gives the symmetric
+positive-definite system, solved by both solvers of this package:
+
+    sum_f c_f (p_P - p_N) = -( sum_f A_f a_f u*_f + V_P d(a)/dt ),
+    c_f = A_f a_f dt / (rho_f d_f)
+
+with p = 0 on the face of an open side (d_f = half a cell there, the
+Dirichlet part goes to the diagonal) and c_f = 0 on walls and obstacles.
+The coefficients change by the density ratio (~830 for water/air) where
+cells turn from water to air, so they are rebuilt every step.
+Arrays: ``coef[d]`` compact face arrays (n_d + 1 along d) of the couplings
+between interior cells, ``diag`` compact cells; a cell with diag = 0 (solid,
+or cut off from every fluid face) is not part of the system.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..._numba import njit
+
+
+@njit
+def assemble(rho_face0, rho_face1, rho_face2, alpha_face0, alpha_face1, alpha_face2,
+             open0, open1, open2, area0, area1, area2, pdist0, pdist1, pdist2,
+             g, n, dt, c0, c1, c2, diag):
+    """Couplings ``c_d`` (compact faces) and ``diag`` (compact cells)."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    diag[:] = 0.0
+    for i in range(nx + 1):
+        for j in range(ny):
+            for k in range(nz):
+                I, J, K = i + gx, j + gy, k + gz
+                c = 0.0
+                if open0[I, J, K] > 0.0:
+                    c = area0[I, J, K] * alpha_face0[I, J, K] * dt / (rho_face0[I, J, K] * pdist0[I])
+                if i > 0:
+                    diag[i - 1, j, k] += c
+                if i < nx:
+                    diag[i, j, k] += c
+                c0[i, j, k] = c if (0 < i < nx) else 0.0
+    for i in range(nx):
+        for j in range(ny + 1):
+            for k in range(nz):
+                I, J, K = i + gx, j + gy, k + gz
+                c = 0.0
+                if open1[I, J, K] > 0.0:
+                    c = area1[I, J, K] * alpha_face1[I, J, K] * dt / (rho_face1[I, J, K] * pdist1[J])
+                if j > 0:
+                    diag[i, j - 1, k] += c
+                if j < ny:
+                    diag[i, j, k] += c
+                c1[i, j, k] = c if (0 < j < ny) else 0.0
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz + 1):
+                I, J, K = i + gx, j + gy, k + gz
+                c = 0.0
+                if open2[I, J, K] > 0.0:
+                    c = area2[I, J, K] * alpha_face2[I, J, K] * dt / (rho_face2[I, J, K] * pdist2[K])
+                if k > 0:
+                    diag[i, j, k - 1] += c
+                if k < nz:
+                    diag[i, j, k] += c
+                c2[i, j, k] = c if (0 < k < nz) else 0.0
+
+
+@njit
+def volume_flux_divergence(u0, u1, u2, alpha_face0, alpha_face1, alpha_face2, area0, area1, area2,
+                           dvoid_dt, volume, g, n, out):
+    """out[P] = sum_f A_f a_f u_f + V_P d(a)/dt  [m^3/s] (compact cells)."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                I, J, K = i + gx, j + gy, k + gz
+                out[i, j, k] = (area0[I + 1, J, K] * alpha_face0[I + 1, J, K] * u0[I + 1, J, K]
+                                - area0[I, J, K] * alpha_face0[I, J, K] * u0[I, J, K]
+                                + area1[I, J + 1, K] * alpha_face1[I, J + 1, K] * u1[I, J + 1, K]
+                                - area1[I, J, K] * alpha_face1[I, J, K] * u1[I, J, K]
+                                + area2[I, J, K + 1] * alpha_face2[I, J, K + 1] * u2[I, J, K + 1]
+                                - area2[I, J, K] * alpha_face2[I, J, K] * u2[I, J, K]
+                                + volume[I, J, K] * dvoid_dt[I, J, K])
+
+
+@njit
+def correct_velocity(u, d, p, rho_face, open_face, pdist, g, n, dt):
+    """u_f -= dt / rho_f * dp/dx_d on every open face of axis d (p = 0 beyond an open side)."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    ni, nj, nk = nx + (d == 0), ny + (d == 1), nz + (d == 2)
+    for i in range(ni):
+        for j in range(nj):
+            for k in range(nk):
+                I, J, K = i + gx, j + gy, k + gz
+                if open_face[I, J, K] <= 0.0:
+                    continue
+                il, jl, kl = i - (d == 0), j - (d == 1), k - (d == 2)
+                ph = p[i, j, k] if (i < nx and j < ny and k < nz) else 0.0
+                pl = p[il, jl, kl] if (il >= 0 and jl >= 0 and kl >= 0) else 0.0
+                idx = I if d == 0 else (J if d == 1 else K)
+                u[I, J, K] -= dt / rho_face[I, J, K] * (ph - pl) / pdist[idx]
+
+
+class PressureProblem:
+    """Work arrays of the pressure system on one grid."""
+
+    def __init__(self, grid):
+        self.grid = grid
+        n = grid.n
+        self.coef = [np.zeros((n[0] + 1, n[1], n[2])), np.zeros((n[0], n[1] + 1, n[2])),
+                     np.zeros((n[0], n[1], n[2] + 1))]
+        self.diag = np.zeros(n)
+        self.rhs = np.zeros(n)
+        self.div = np.zeros(n)
+        self.p = np.zeros(n)
+
+    def assemble(self, rho_face, alpha_face, dt):
+        gr = self.grid
+        assemble(*rho_face, *alpha_face, *gr.open_face, *gr.area, *gr.pdist,
+                 np.array(gr.g), np.array(gr.n), dt, *self.coef, self.diag)
+
+    def divergence(self, vel, alpha_face, dvoid_dt, out=None):
+        gr = self.grid
+        out = self.div if out is None else out
+        volume_flux_divergence(*vel, *alpha_face, *gr.area, dvoid_dt, gr.volume,
+                               np.array(gr.g), np.array(gr.n), out)
+        return out
+
+    def correct(self, vel, rho_face, dt):
+        gr = self.grid
+        g, n = np.array(gr.g), np.array(gr.n)
+        for d in range(3):
+            if gr.active[d]:
+                correct_velocity(vel[d], d, self.p, rho_face[d], gr.open_face[d], gr.pdist[d], g, n, dt)

@@ -1,0 +1,264 @@
+"""Turbulence closures: laminar, and standard k-epsilon with wall functions.
+
+k-epsilon (Launder & Spalding 1974; SPEC §3 constants), in kinematic form
+with the mixture viscosity nu = mu / rho:
+
+    Dk/Dt = div[(nu + nu_t/sigma_k) grad k] + P_k - eps
+    Deps/Dt = div[(nu + nu_t/sigma_eps) grad eps] + C_1 eps/k P_k - C_2 eps^2/k
+    nu_t = C_mu k^2 / eps,      P_k = nu_t S^2,  S^2 = 2 S_ij S_ij
+
+advected with the momentum's scheme and advanced with the sinks implicit
+(Patankar), so k and eps stay positive for any step.  Turbulence modulation
+by the particles is not included (SPEC §3: the paper names it future work).
+
+Wall functions (smooth-wall log law, u+ = ln(E y+)/kappa, kappa = 0.41,
+E = 9.8) in the cells next to a no-slip side: with u_tau = C_mu^1/4 k^1/2
+and y+ = u_tau y_P / nu,
+
+    eps_P = u_tau^3 / (kappa y_P),     P_k = tau_w u_tau / (kappa y_P)   (y+ > 11.06),
+    nu_wall = nu y+ kappa / ln(E y+)   (the wall shear tau_w = nu_wall U_P / y_P),
+
+the last entering the momentum equation through the ghost viscosity.
+Obstacle faces are first-order walls without wall functions.
+Initial state (SPEC §3): k0 = k_fraction x 1/2 U_ref^2, eps0 = C_mu^3/4 k0^3/2 / l,
+l = length_fraction x the domain's x extent.
+"""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from .._numba import njit
+
+KAPPA, E_LOG, YPLUS_LAM = 0.41, 9.8, 11.06
+K_MIN, EPS_MIN = 1e-12, 1e-14
+
+
+class Laminar(BaseModel):
+    """No turbulence model: mu_t = 0."""
+
+    model_config = ConfigDict(extra="forbid")
+    model: Literal["laminar"] = "laminar"
+
+    def initialise(self, state, grid):
+        pass
+
+    def eddy_viscosity(self, state, grid, out):
+        out[...] = 0.0
+
+    def wall_viscosity(self, state, grid, mu_alpha):
+        pass
+
+    def transport(self, state, grid, dt, scheme):
+        pass
+
+
+class KEpsilon(BaseModel):
+    """Standard k-epsilon with log-law wall functions (SPEC §3)."""
+
+    model_config = ConfigDict(extra="forbid")
+    model: Literal["k-epsilon"] = "k-epsilon"
+    C_mu: float = Field(0.09, gt=0)
+    C_1: float = Field(1.44, gt=0)
+    C_2: float = Field(1.92, gt=0)
+    sigma_k: float = Field(1.0, gt=0)
+    sigma_eps: float = Field(1.3, gt=0)
+    k_fraction: float = Field(0.03, ge=0, description="initial k as a fraction of 1/2 U_ref^2 [-]")
+    length_fraction: float = Field(0.01, gt=0, description="initial length scale / domain x extent [-]")
+    reference_speed: float | None = Field(None, gt=0, description=(
+        "U_ref of the initial k [m/s]; default: sqrt(2 g H), H the domain height"))
+
+    def initialise(self, state, grid):
+        u_ref = self.reference_speed
+        if u_ref is None:
+            u_ref = math.sqrt(2.0 * abs(state.gravity_magnitude) * (grid.upper[1] - grid.lower[1]))
+        k0 = max(self.k_fraction * 0.5 * u_ref ** 2, K_MIN)
+        ell = self.length_fraction * (grid.upper[0] - grid.lower[0])
+        state.k[...] = k0
+        state.eps[...] = max(self.C_mu ** 0.75 * k0 ** 1.5 / ell, EPS_MIN)
+        self.initial_k, self.initial_eps = k0, float(state.eps.flat[0])
+
+    def eddy_viscosity(self, state, grid, out):
+        _nu_t(state.k, state.eps, state.rho, self.C_mu, out)
+
+    def wall_viscosity(self, state, grid, mu_alpha):
+        _wall_ghosts(mu_alpha, state.k, state.mu, state.rho, state.alpha, np.array(grid.g), np.array(grid.n),
+                     grid.side_kind, grid.width[0], grid.width[1], grid.width[2], self.C_mu)
+
+    def transport(self, state, grid, dt, scheme):
+        from ..grid import fill_scalar_ghosts
+        from .advection import scalar_advection
+        g, n = np.array(grid.g), np.array(grid.n)
+        fill_scalar_ghosts(state.k, g, n)
+        fill_scalar_ghosts(state.eps, g, n)
+        w = state.work
+        scalar_advection(scheme, state.k, *state.vel, *grid.area, grid.volume, grid.fluid_cell, g, n, w["adv_k"])
+        scalar_advection(scheme, state.eps, *state.vel, *grid.area, grid.volume, grid.fluid_cell, g, n, w["adv_e"])
+        _strain_sq(*state.vel, grid.width[0], grid.width[1], grid.width[2], grid.dist[0], grid.dist[1],
+                   grid.dist[2], g, n, w["s2"])
+        _transport(state.k, state.eps, w["adv_k"], w["adv_e"], w["s2"], state.mu, state.rho, *state.vel,
+                   *grid.area, *grid.dist, *grid.open_face, grid.volume, grid.fluid_cell, g, n, grid.side_kind,
+                   grid.width[0], grid.width[1], grid.width[2], dt, self.C_mu, self.C_1, self.C_2,
+                   self.sigma_k, self.sigma_eps, w["k_new"], w["e_new"])
+        state.k[...] = w["k_new"]
+        state.eps[...] = w["e_new"]
+
+
+@njit
+def _nu_t(k, eps, rho, C_mu, out):
+    """mu_t = rho C_mu k^2 / eps [Pa s]."""
+    for idx in range(k.size):
+        out.flat[idx] = rho.flat[idx] * C_mu * k.flat[idx] ** 2 / max(eps.flat[idx], EPS_MIN)
+
+
+@njit
+def log_law_wall(k, nu, y_p, C_mu):
+    """(u_tau, y+, nu_wall) of the smooth-wall log law for a wall cell."""
+    u_tau = C_mu ** 0.25 * math.sqrt(max(k, 0.0))
+    yp = u_tau * y_p / nu
+    if yp > YPLUS_LAM:
+        return u_tau, yp, nu * yp * KAPPA / math.log(E_LOG * yp)
+    return u_tau, yp, nu
+
+
+@njit
+def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu):
+    """Ghost viscosities across no-slip sides so that the wall-edge average is rho nu_wall a."""
+    widths = (w0, w1, w2)
+    for d in range(3):
+        if g[d] == 0:
+            continue
+        for side in range(2):
+            if side_kind[2 * d + side] != 0:
+                continue
+            c = g[d] if side == 0 else g[d] + n[d] - 1
+            gh = c - 1 if side == 0 else c + 1
+            s = mu_alpha.shape
+            r1 = s[1] if d == 0 else s[0]
+            r2 = s[2] if d != 2 else s[1]
+            for a in range(r1):
+                for b in range(r2):
+                    if d == 0:
+                        P, Gh = (c, a, b), (gh, a, b)
+                    elif d == 1:
+                        P, Gh = (a, c, b), (a, gh, b)
+                    else:
+                        P, Gh = (a, b, c), (a, b, gh)
+                    nu = mu[P] / rho[P]
+                    _, _, nu_w = log_law_wall(k[P], nu, 0.5 * widths[d][c], C_mu)
+                    mw = rho[P] * nu_w * alpha[P]
+                    mu_alpha[Gh] = max(2.0 * mw - mu_alpha[P], 0.0)
+
+
+@njit
+def _strain_sq(u0, u1, u2, w0, w1, w2, d0, d1, d2, g, n, out):
+    """S^2 = 2 S_ij S_ij at cell centres [1/s^2]."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                I, J, K = i + gx, j + gy, k + gz
+                dudx = (u0[I + 1, J, K] - u0[I, J, K]) / w0[I]
+                dvdy = (u1[I, J + 1, K] - u1[I, J, K]) / w1[J]
+                dwdz = (u2[I, J, K + 1] - u2[I, J, K]) / w2[K]
+                uc_yp = 0.5 * (u0[I, J + 1, K] + u0[I + 1, J + 1, K])
+                uc_ym = 0.5 * (u0[I, J - 1, K] + u0[I + 1, J - 1, K])
+                vc_xp = 0.5 * (u1[I + 1, J, K] + u1[I + 1, J + 1, K])
+                vc_xm = 0.5 * (u1[I - 1, J, K] + u1[I - 1, J + 1, K])
+                dudy = (uc_yp - uc_ym) / (d1[J] + d1[J + 1])
+                dvdx = (vc_xp - vc_xm) / (d0[I] + d0[I + 1])
+                s = 2.0 * (dudx ** 2 + dvdy ** 2 + dwdz ** 2) + (dudy + dvdx) ** 2
+                if gz > 0:
+                    uc_zp = 0.5 * (u0[I, J, K + 1] + u0[I + 1, J, K + 1])
+                    uc_zm = 0.5 * (u0[I, J, K - 1] + u0[I + 1, J, K - 1])
+                    wc_xp = 0.5 * (u2[I + 1, J, K] + u2[I + 1, J, K + 1])
+                    wc_xm = 0.5 * (u2[I - 1, J, K] + u2[I - 1, J, K + 1])
+                    vc_zp = 0.5 * (u1[I, J, K + 1] + u1[I, J + 1, K + 1])
+                    vc_zm = 0.5 * (u1[I, J, K - 1] + u1[I, J + 1, K - 1])
+                    wc_yp = 0.5 * (u2[I, J + 1, K] + u2[I, J + 1, K + 1])
+                    wc_ym = 0.5 * (u2[I, J - 1, K] + u2[I, J - 1, K + 1])
+                    dudz = (uc_zp - uc_zm) / (d2[K] + d2[K + 1])
+                    dwdx = (wc_xp - wc_xm) / (d0[I] + d0[I + 1])
+                    dvdz = (vc_zp - vc_zm) / (d2[K] + d2[K + 1])
+                    dwdy = (wc_yp - wc_ym) / (d1[J] + d1[J + 1])
+                    s += (dudz + dwdx) ** 2 + (dvdz + dwdy) ** 2
+                out[I, J, K] = s
+
+
+@njit
+def _transport(k, eps, adv_k, adv_e, s2, mu, rho, u0, u1, u2, a0, a1, a2, d0, d1, d2, o0, o1, o2, volume,
+               fluid, g, n, side_kind, w0, w1, w2, dt, C_mu, C_1, C_2, sk, se, k_new, e_new):
+    nx, ny, nz = n
+    gx, gy, gz = g
+    k_new[...] = k
+    e_new[...] = eps
+    for i in range(nx):
+        for j in range(ny):
+            for kk in range(nz):
+                I, J, K = i + gx, j + gy, kk + gz
+                if not fluid[I, J, K]:
+                    continue
+                kP, eP = max(k[I, J, K], K_MIN), max(eps[I, J, K], EPS_MIN)
+                nu = mu[I, J, K] / rho[I, J, K]
+                nut = C_mu * kP * kP / eP
+                dk, de = 0.0, 0.0
+                # diffusion through open faces (zero flux through walls)
+                for side in range(2):
+                    for ax in range(3):
+                        if ax == 0:
+                            F, N, A, dist, op = (I + side, J, K), (I - 1 + 2 * side, J, K), a0, d0[I + side], o0
+                        elif ax == 1:
+                            F, N, A, dist, op = (I, J + side, K), (I, J - 1 + 2 * side, K), a1, d1[J + side], o1
+                        else:
+                            if gz == 0:
+                                continue
+                            F, N, A, dist, op = (I, J, K + side), (I, J, K - 1 + 2 * side), a2, d2[K + side], o2
+                        if op[F] <= 0.0:
+                            continue
+                        nut_n = C_mu * max(k[N], K_MIN) ** 2 / max(eps[N], EPS_MIN)
+                        nuf = 0.5 * (nu + mu[N] / rho[N])
+                        ntf = 0.5 * (nut + nut_n)
+                        dk += A[F] * (nuf + ntf / sk) * (k[N] - kP) / dist
+                        de += A[F] * (nuf + ntf / se) * (eps[N] - eP) / dist
+                V = volume[I, J, K]
+                dk /= V
+                de /= V
+                Pk = nut * s2[I, J, K]
+                # wall cell: log-law production and dissipation next to the nearest no-slip side
+                wall_y = 0.0
+                wall_speed = 0.0
+                for ax in range(2 + int(gz > 0)):
+                    c = I if ax == 0 else (J if ax == 1 else K)
+                    ws = w0 if ax == 0 else (w1 if ax == 1 else w2)
+                    for side in range(2):
+                        edge = g[ax] if side == 0 else g[ax] + n[ax] - 1
+                        if c == edge and side_kind[2 * ax + side] == 0:
+                            y = 0.5 * ws[c]
+                            if wall_y == 0.0 or y < wall_y:
+                                wall_y = y
+                                # tangential speed at the centre: the other components
+                                sp = 0.0
+                                if ax != 0:
+                                    sp += (0.5 * (u0[I, J, K] + u0[I + 1, J, K])) ** 2
+                                if ax != 1:
+                                    sp += (0.5 * (u1[I, J, K] + u1[I, J + 1, K])) ** 2
+                                if ax != 2 and gz > 0:
+                                    sp += (0.5 * (u2[I, J, K] + u2[I, J, K + 1])) ** 2
+                                wall_speed = math.sqrt(sp)
+                kn = (kP + dt * (-adv_k[I, J, K] + dk + Pk)) / (1.0 + dt * eP / kP)
+                if wall_y > 0.0:
+                    u_tau, yp, nu_w = log_law_wall(kP, nu, wall_y, C_mu)
+                    if yp > YPLUS_LAM:
+                        tau_w = nu_w * wall_speed / wall_y
+                        Pk = tau_w * u_tau / (KAPPA * wall_y)
+                        kn = (kP + dt * (-adv_k[I, J, K] + dk + Pk)) / (1.0 + dt * eP / kP)
+                    k_new[I, J, K] = max(kn, K_MIN)
+                    e_new[I, J, K] = max(C_mu ** 0.75 * max(kn, K_MIN) ** 1.5 / (KAPPA * wall_y), EPS_MIN)
+                    continue
+                en = (eP + dt * (-adv_e[I, J, K] + de + C_1 * eP / kP * Pk)) / (1.0 + dt * C_2 * eP / kP)
+                k_new[I, J, K] = max(kn, K_MIN)
+                e_new[I, J, K] = max(en, EPS_MIN)
