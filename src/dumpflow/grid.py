@@ -59,6 +59,7 @@ class Grid:
             self.side_names["-z"] = self.side_names["+z"] = "free-slip"
         self.side_kind = np.array([SIDE_KINDS[self.side_names[s]] for s in SIDES], np.int64)
         self.shape = tuple(n + 2 * g for n, g in zip(self.n, self.g))
+        self._interior = tuple(slice(g, g + n) for g, n in zip(self.g, self.n))
         # widths and centre-to-centre distances, padded like the arrays
         self.width, self.dist, self.centres = [], [], []
         for d in range(3):
@@ -125,7 +126,7 @@ class Grid:
 
     def interior(self) -> tuple:
         """Slices of the padded cell arrays that hold the real cells."""
-        return tuple(slice(g, g + n) for g, n in zip(self.g, self.n))
+        return self._interior
 
     def interior_faces(self, d: int) -> tuple:
         sl = list(self.interior())
@@ -277,3 +278,24 @@ def fill_velocity_ghosts(u, comp, g, n, side_kind):
                                 dst, src = g[d] + n[d] + layer, g[d] + n[d] - 1 - layer
                             sign = -1.0 if kind == NO_SLIP else 1.0
                             _set(u, d, dst, a, b, sign * _get(u, d, src, a, b))
+
+
+@njit
+def fill_water_ghosts(F, g, n, side_kind):
+    """Water-fraction ghosts: mirrored across walls, air (0) beyond an open
+    side, so that what flows in from the atmosphere is air."""
+    fill_scalar_ghosts(F, g, n)
+    for d in range(3):
+        if g[d] == 0:
+            continue
+        for side in range(2):
+            if side_kind[2 * d + side] != OPEN:
+                continue
+            for layer in range(g[d]):
+                idx = g[d] - 1 - layer if side == 0 else g[d] + n[d] + layer
+                if d == 0:
+                    F[idx, :, :] = 0.0
+                elif d == 1:
+                    F[:, idx, :] = 0.0
+                else:
+                    F[:, :, idx] = 0.0

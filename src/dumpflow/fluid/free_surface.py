@@ -107,9 +107,13 @@ def vof_sweep(F, indicator, vel, d, open_face, area, width, volume, fluid, g, n,
                     high = False
                 w = width[Id if d == 0 else (Jd if d == 1 else Kd)]
                 c = abs(un) * dt / w
-                bd = beta * normal_component(F, Id, Jd, Kd, d, g)
-                frac = thinc_flux_fraction(F[Id, Jd, Kd], F[Id - di, Jd - dj, Kd - dk],
-                                           F[Id + di, Jd + dj, Kd + dk], c, bd, high)
+                Fd = F[Id, Jd, Kd]
+                if Fd < F_EPS or Fd > 1.0 - F_EPS:
+                    frac = Fd * c           # full or empty donor: no reconstruction needed
+                else:
+                    bd = beta * normal_component(F, Id, Jd, Kd, d, g)
+                    frac = thinc_flux_fraction(Fd, F[Id - di, Jd - dj, Kd - dk],
+                                               F[Id + di, Jd + dj, Kd + dk], c, bd, high)
                 # volume [m^3] crossing the face in the direction of the flow, signed along +d
                 flux[I, J, K] = math.copysign(frac * volume[Id, Jd, Kd], un)
     for i in range(nx):
@@ -144,7 +148,7 @@ class THINCVOF:
         self.sweep_count = 0
 
     def advect(self, grid, F, vel, dt, work):
-        from ..grid import fill_scalar_ghosts
+        from ..grid import fill_water_ghosts
         indicator, flux = work["indicator"], work["flux"]
         set_indicator(F, indicator)
         axes = [d for d in range(3) if grid.active[d]]
@@ -153,7 +157,7 @@ class THINCVOF:
         self.sweep_count += 1
         g, n = np.array(grid.g), np.array(grid.n)
         for d in axes:
-            fill_scalar_ghosts(F, g, n)
+            fill_water_ghosts(F, g, n, grid.side_kind)
             vof_sweep(F, indicator, vel[d], d, grid.open_face[d], grid.area[d], grid.width[d], grid.volume,
                       grid.fluid_cell, g, n, dt, self.beta, flux[d])
-        fill_scalar_ghosts(F, g, n)
+        fill_water_ghosts(F, g, n, grid.side_kind)

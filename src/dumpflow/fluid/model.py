@@ -21,13 +21,14 @@ import math
 import numpy as np
 
 from ..errors import SimulationDiverged
-from ..grid import fill_scalar_ghosts, fill_velocity_ghosts
+from ..grid import fill_scalar_ghosts, fill_velocity_ghosts, fill_water_ghosts
 from .advection import Upwind
 from .free_surface import THINCVOF
 from .momentum import predictor
 from .pressure import HSMAC, MultigridPCG, PressureProblem
 from .properties import Fluids, face_average, face_density, mixture_cells
 from .turbulence import Laminar
+from .timestep import first_bad_face, max_courant_rate, max_kinematic_viscosity, water_depth
 
 
 class FluidState:
@@ -62,12 +63,14 @@ class FluidModel:
     ``initial.initial_water_fraction``), ``fluids`` (Fluids), ``gravity``
     [m/s^2], ``advection`` (Upwind | TVD), ``pressure`` (MultigridPCG |
     HSMAC), ``free_surface`` (THINCVOF), ``turbulence`` (Laminar | KEpsilon),
-    ``cfl`` the largest sum over axes of |u| dt / h [-], ``max_dt`` [s],
+    ``cfl`` the largest Courant number summed over axes, sum_d |u_d| dt / h_d [-] (<= 1),
+    ``vof_courant`` the largest per-axis Courant number of a free-surface sub-step (<= 0.5), ``max_dt`` [s],
     ``v_max`` [m/s] a speed that stops the run as diverged.
     """
 
     def __init__(self, grid, water_fraction, fluids=None, gravity=(0.0, -9.81, 0.0), advection=None,
-                 pressure=None, free_surface=None, turbulence=None, cfl=0.4, max_dt=0.01, v_max=50.0):
+                 pressure=None, free_surface=None, turbulence=None, cfl=0.9, vof_courant=0.45, max_dt=0.01,
+                 v_max=50.0):
         self.grid = grid
         self.fluids = fluids or Fluids()
         self.advection = advection or Upwind()
@@ -75,11 +78,15 @@ class FluidModel:
         self.free_surface = free_surface or THINCVOF()
         self.turbulence = turbulence or Laminar()
         self.cfl, self.max_dt, self.v_max = float(cfl), float(max_dt), float(v_max)
+        self.vof_courant = float(vof_courant)
+        self.vof_substeps = 0
+        self._axis_rate = 0.0
         self.state = s = FluidState(grid, gravity)
         s.F[grid.interior()] = water_fraction
         self._g, self._n = np.array(grid.g), np.array(grid.n)
-        fill_scalar_ghosts(s.F, self._g, self._n)
+        fill_water_ghosts(s.F, self._g, self._n, grid.side_kind)
         self.problem = PressureProblem(grid)
+        self._p_prev, self._dt_prev = None, 0.0
         self.singular = not any(k == 2 for k in grid.side_kind)
         self.turbulence.initialise(s, grid)
         self._scheme = self.advection.params()
@@ -91,6 +98,11 @@ class FluidModel:
         self.last_solve = (0, 0.0)
         self.solve_iterations = 0
         self.phase_time = {k: 0.0 for k in ("free_surface", "properties", "momentum", "projection", "turbulence")}
+        gr = grid
+        h = [gr.width[d][gr.g[d]:gr.g[d] + gr.n[d]] for d in range(3) if gr.active[d]]
+        self._inv_h2_sum = sum(float((1.0 / hh ** 2).max()) for hh in h)
+        self._h_min = min(float(hh.min()) for hh in h)
+        self._h_min_horizontal = min(float(hh.min()) for d, hh in enumerate(h) if d != 1)
         self._properties()
         self.initial_water_volume = self.water_volume()
 
@@ -122,38 +134,27 @@ class FluidModel:
 
     # -- phases -----------------------------------------------------------------------
     def _choose_dt(self, t_limit: float) -> float:
+        """The largest step the limits allow (each named, so the run can say what limits it)."""
         gr, s = self.grid, self.state
-        rate = np.zeros(gr.shape)
-        for d in range(3):
-            if not gr.active[d]:
-                continue
-            a = np.abs(s.vel[d])
-            lo = [slice(None)] * 3
-            hi = [slice(None)] * 3
-            lo[d] = slice(0, -1)
-            hi[d] = slice(1, None)
-            shp = [1, 1, 1]
-            shp[d] = -1
-            rate += np.maximum(a[tuple(lo)], a[tuple(hi)]) / gr.width[d].reshape(shp)
-        r = float(rate[gr.interior()].max())
         limits = {"max_dt": self.max_dt}
-        if r > 0:
-            limits["advective CFL"] = self.cfl / r
-        h = [gr.width[d][gr.g[d]:gr.g[d] + gr.n[d]] for d in range(3) if gr.active[d]]
-        inv_h2 = sum(float((1.0 / hh ** 2).max()) for hh in h)
-        sl = gr.interior()
-        nu = float(((s.mu[sl] + s.mu_t[sl]) / s.rho[sl]).max())
+        courant, self._axis_rate = max_courant_rate(s.vel[0], s.vel[1], s.vel[2], gr.width[0], gr.width[1],
+                                                    gr.width[2], self._g, self._n)
+        if courant > 0:
+            limits["advective CFL"] = self.cfl / courant
+        nu = max_kinematic_viscosity(s.mu, s.mu_t, s.rho, self._g, self._n)
         if nu > 0:
-            limits["viscous"] = 0.5 / (nu * inv_h2 * 2.0)
-        height = gr.upper[1] - gr.lower[1]
+            limits["viscous"] = 0.5 / (nu * self._inv_h2_sum * 2.0)
         if s.gravity_magnitude > 0:
-            limits["gravity wave"] = self.cfl * min(float(hh.min()) for hh in h) / math.sqrt(s.gravity_magnitude * height)
+            depth = max(water_depth(s.F, gr.width[1], self._g, self._n), self._h_min)
+            limits["gravity wave"] = self.cfl * self._h_min_horizontal / math.sqrt(s.gravity_magnitude * depth)
         if self._dt_free > 0:
             limits["growth"] = 1.2 * self._dt_free
         name = min(limits, key=limits.get)
         dt = self._dt_free = limits[name]
         if t_limit - self.time < dt * (1 + 1e-9):
             dt, name = t_limit - self.time, name + " (output time)"
+        elif t_limit - self.time < 2.0 * dt:
+            dt = 0.5 * (t_limit - self.time)       # two even steps rather than a sliver
         self.dt_limited_by = name
         return dt
 
@@ -197,6 +198,14 @@ class FluidModel:
         else:
             pb.divergence(s.ustar, s.alpha_face, s.dvoid_dt, out=pb.rhs)
             pb.rhs *= -1.0
+            # first guess: last pressure extrapolated linearly in time
+            if self._p_prev is not None and self._dt_prev > 0:
+                p_now = pb.p.copy()
+                pb.p += (pb.p - self._p_prev) * (dt / self._dt_prev)
+                self._p_prev = p_now
+            else:
+                self._p_prev = pb.p.copy()
+            self._dt_prev = dt
             it, err = self.pressure.solve(pb, dt, self.singular)
             for d in range(3):
                 s.vel[d][...] = s.ustar[d]
@@ -214,16 +223,15 @@ class FluidModel:
         for d in range(3):
             if not gr.active[d]:
                 continue
-            a = s.vel[d][gr.interior_faces(d)]
-            bad = ~np.isfinite(a) | (np.abs(a) > self.v_max)
-            if bad.any():
-                idx = np.unravel_index(int(np.argmax(bad)), a.shape)
-                where = tuple(float(gr.faces[e][idx[e]] if e == d else gr.centres[e][min(idx[e], gr.n[e] - 1)])
-                              for e in range(3))
-                raise SimulationDiverged(
-                    f"the flow diverged at t = {self.time:.6g} s (step {self.steps}): velocity component "
-                    f"{'xyz'[d]} = {a[idx]:.4g} m/s at {tuple(round(w, 5) for w in where)} m "
-                    f"(limit fluid.v_max = {self.v_max:g} m/s); lower fluid.cfl or fluid.max_dt")
+            idx = first_bad_face(s.vel[d], d, self._g, self._n, self.v_max)
+            if idx[0] < 0:
+                continue
+            v = s.vel[d][tuple(i + g for i, g in zip(idx, gr.g))]
+            where = tuple(float(gr.faces[e][idx[e]] if e == d else gr.centres[e][idx[e]]) for e in range(3))
+            raise SimulationDiverged(
+                f"the flow diverged at t = {self.time:.6g} s (step {self.steps}): velocity component "
+                f"{'xyz'[d]} = {v:.4g} m/s at {tuple(round(w, 5) for w in where)} m "
+                f"(limit fluid.v_max = {self.v_max:g} m/s); lower fluid.cfl or fluid.max_dt")
 
     # -- the step ---------------------------------------------------------------------
     def step(self, t_limit: float = math.inf) -> float:
@@ -232,7 +240,11 @@ class FluidModel:
         s, gr = self.state, self.grid
         dt = self._choose_dt(t_limit)
         c0 = _t.perf_counter()
-        self.free_surface.advect(gr, s.F, s.vel, dt, {"indicator": s.work["indicator"], "flux": s.work["flux"]})
+        nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))
+        work = {"indicator": s.work["indicator"], "flux": s.work["flux"]}
+        for _ in range(nsub):
+            self.free_surface.advect(gr, s.F, s.vel, dt / nsub, work)
+        self.vof_substeps += nsub
         c1 = _t.perf_counter()
         self._properties()
         self._viscosity()

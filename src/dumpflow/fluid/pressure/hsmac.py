@@ -72,7 +72,7 @@ class HSMAC:
 
     name = "hsmac"
 
-    def __init__(self, tolerance=1e-10, max_iterations=20000, relaxation=1.8):
+    def __init__(self, tolerance=1e-8, max_iterations=20000, relaxation=1.8):
         self.tolerance, self.max_iterations, self.relaxation = tolerance, max_iterations, relaxation
 
     def solve_velocity(self, problem, vel, rho_face, alpha_face, dvoid_dt, dt):

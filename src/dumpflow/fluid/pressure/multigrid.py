@@ -8,11 +8,13 @@ the sum of the fine couplings across their common face.  The factor 1/2 is
 the over-correction that piecewise-constant aggregation needs to match the
 re-discretised operator on a uniform grid (Braess 1995); the Galerkin form
 keeps the 1000x density jumps at the free surface inside the coarse
-coefficients, where re-discretisation would smear them.  Smoothing is one
-forward Gauss-Seidel sweep before and one backward sweep after the coarse
-correction, so the V-cycle is a symmetric preconditioner and CG applies
+coefficients, where re-discretisation would smear them.  Smoothing is
+``smoothing`` forward Gauss-Seidel sweeps before and as many backward sweeps
+after the coarse correction, so the V-cycle is a symmetric preconditioner and CG applies
 (Tatebe 1993).  All levels live in flat buffers so that a whole solve is one
-compiled call.
+compiled call; the couplings are stored per cell and direction (west, east,
+south, north, back, front), so that every kernel is one flat loop over the
+cells of a level with fixed strides.
 
 Convergence: the solve stops when every cell's residual, as a volume change
 per step, ``|r_P| dt / V_P``, is below ``tolerance``.
@@ -27,237 +29,209 @@ COARSEST_CELLS = 16
 
 
 @njit
-def _cidx(co, sh, l, i, j, k):
-    return co[l] + (i * sh[l, 1] + j) * sh[l, 2] + k
+def _apply(l, x, out, diag, C, co, sh):
+    """out = A x on level l.
+
+    No bounds tests: a coupling through a side of the grid is zero and every
+    level sits inside margins of zeros (``Hierarchy``), so a neighbour index
+    past a side reads a finite number that is multiplied by 0."""
+    ny, nz = sh[l, 1], sh[l, 2]
+    sx = ny * nz
+    cw, ce, cs, cn, cb, cf = C[0], C[1], C[2], C[3], C[4], C[5]
+    for P in range(co[l], co[l + 1]):
+        out[P] = (diag[P] * x[P] - cw[P] * x[P - sx] - ce[P] * x[P + sx] - cs[P] * x[P - nz]
+                  - cn[P] * x[P + nz] - cb[P] * x[P - 1] - cf[P] * x[P + 1])
 
 
 @njit
-def _apply(l, x, out, diag, c0, c1, c2, co, fo, sh):
-    """out = A x on level l."""
-    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-    for i in range(nx):
-        for j in range(ny):
-            for k in range(nz):
-                P = co[l] + (i * ny + j) * nz + k
-                s = diag[P] * x[P]
-                if i > 0:
-                    s -= c0[fo[0, l] + (i * ny + j) * nz + k] * x[P - ny * nz]
-                if i < nx - 1:
-                    s -= c0[fo[0, l] + ((i + 1) * ny + j) * nz + k] * x[P + ny * nz]
-                if j > 0:
-                    s -= c1[fo[1, l] + (i * (ny + 1) + j) * nz + k] * x[P - nz]
-                if j < ny - 1:
-                    s -= c1[fo[1, l] + (i * (ny + 1) + j + 1) * nz + k] * x[P + nz]
-                if k > 0:
-                    s -= c2[fo[2, l] + (i * ny + j) * (nz + 1) + k] * x[P - 1]
-                if k < nz - 1:
-                    s -= c2[fo[2, l] + (i * ny + j) * (nz + 1) + k + 1] * x[P + 1]
-                out[P] = s
+def _gs(l, x, b, idiag, C, co, sh, forward):
+    """One lexicographic Gauss-Seidel sweep, forward or backward (``idiag`` =
+    1/diag, 0 for a cell outside the system, which therefore stays 0)."""
+    ny, nz = sh[l, 1], sh[l, 2]
+    sx = ny * nz
+    cw, ce, cs, cn, cb, cf = C[0], C[1], C[2], C[3], C[4], C[5]
+    n = co[l + 1] - co[l]
+    for q in range(n):
+        P = co[l] + q if forward else co[l + 1] - 1 - q
+        x[P] = (b[P] + cw[P] * x[P - sx] + ce[P] * x[P + sx] + cs[P] * x[P - nz] + cn[P] * x[P + nz]
+                + cb[P] * x[P - 1] + cf[P] * x[P + 1]) * idiag[P]
 
 
 @njit
-def _gs(l, x, b, diag, c0, c1, c2, co, fo, sh, forward):
-    """One lexicographic Gauss-Seidel sweep, forward or backward."""
-    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-    ncell = nx * ny * nz
-    for q in range(ncell):
-        m = q if forward else ncell - 1 - q
-        i = m // (ny * nz)
-        j = (m // nz) % ny
-        k = m % nz
-        P = co[l] + m
-        dP = diag[P]
-        if dP == 0.0:
-            x[P] = 0.0
-            continue
-        s = b[P]
-        if i > 0:
-            s += c0[fo[0, l] + (i * ny + j) * nz + k] * x[P - ny * nz]
-        if i < nx - 1:
-            s += c0[fo[0, l] + ((i + 1) * ny + j) * nz + k] * x[P + ny * nz]
-        if j > 0:
-            s += c1[fo[1, l] + (i * (ny + 1) + j) * nz + k] * x[P - nz]
-        if j < ny - 1:
-            s += c1[fo[1, l] + (i * (ny + 1) + j + 1) * nz + k] * x[P + nz]
-        if k > 0:
-            s += c2[fo[2, l] + (i * ny + j) * (nz + 1) + k] * x[P - 1]
-        if k < nz - 1:
-            s += c2[fo[2, l] + (i * ny + j) * (nz + 1) + k + 1] * x[P + 1]
-        x[P] = s / dP
+def _coarsen(l, diag, C, co, sh, ratio, scale):
+    """Level l+1 operator = scale x P^T A_l P (aggregates of ratio[d] cells along d).
 
-
-@njit
-def _coarsen(l, diag, c0, c1, c2, co, fo, sh, ratio):
-    """Level l+1 operator = 1/2 P^T A_l P (aggregates of ratio[d] cells along d)."""
+    A fine coupling inside an aggregate cancels from the coarse diagonal (it
+    is met from both of its cells); one across aggregates adds to the coarse
+    coupling in the same direction."""
     nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-    Nx, Ny, Nz = sh[l + 1, 0], sh[l + 1, 1], sh[l + 1, 2]
+    Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
     rx, ry, rz = ratio[l, 0], ratio[l, 1], ratio[l, 2]
-    for P in range(co[l + 1], co[l + 1] + Nx * Ny * Nz):
+    for P in range(co[l + 1], co[l + 2]):
         diag[P] = 0.0
-    for F in range(fo[0, l + 1], fo[0, l + 1] + (Nx + 1) * Ny * Nz):
-        c0[F] = 0.0
-    for F in range(fo[1, l + 1], fo[1, l + 1] + Nx * (Ny + 1) * Nz):
-        c1[F] = 0.0
-    for F in range(fo[2, l + 1], fo[2, l + 1] + Nx * Ny * (Nz + 1)):
-        c2[F] = 0.0
+        for c in range(6):
+            C[c][P] = 0.0
     for i in range(nx):
+        I = i // rx
+        wi, ei = (i - 1) // rx == I and i > 0, (i + 1) // rx == I
         for j in range(ny):
+            J = j // ry
+            sj, nj = (j - 1) // ry == J and j > 0, (j + 1) // ry == J
             for k in range(nz):
-                I, J, K = i // rx, j // ry, k // rz
+                K = k // rz
+                bk, fk = (k - 1) // rz == K and k > 0, (k + 1) // rz == K
+                P = co[l] + (i * ny + j) * nz + k
                 Pc = co[l + 1] + (I * Ny + J) * Nz + K
-                diag[Pc] += 0.5 * diag[co[l] + (i * ny + j) * nz + k]
-    # fine faces: inside an aggregate they cancel from the diagonal (twice),
-    # across aggregates they add to the coarse coupling
-    for i in range(1, nx):
-        for j in range(ny):
-            for k in range(nz):
-                c = 0.5 * c0[fo[0, l] + (i * ny + j) * nz + k]
-                I, J, K = i // rx, j // ry, k // rz
-                if (i - 1) // rx == I:
-                    diag[co[l + 1] + (I * Ny + J) * Nz + K] -= 2.0 * c
-                else:
-                    c0[fo[0, l + 1] + (I * Ny + J) * Nz + K] += c
-    for i in range(nx):
-        for j in range(1, ny):
-            for k in range(nz):
-                c = 0.5 * c1[fo[1, l] + (i * (ny + 1) + j) * nz + k]
-                I, J, K = i // rx, j // ry, k // rz
-                if (j - 1) // ry == J:
-                    diag[co[l + 1] + (I * Ny + J) * Nz + K] -= 2.0 * c
-                else:
-                    c1[fo[1, l + 1] + (I * (Ny + 1) + J) * Nz + K] += c
-    for i in range(nx):
-        for j in range(ny):
-            for k in range(1, nz):
-                c = 0.5 * c2[fo[2, l] + (i * ny + j) * (nz + 1) + k]
-                I, J, K = i // rx, j // ry, k // rz
-                if (k - 1) // rz == K:
-                    diag[co[l + 1] + (I * Ny + J) * Nz + K] -= 2.0 * c
-                else:
-                    c2[fo[2, l + 1] + (I * Ny + J) * (Nz + 1) + K] += c
-    # round-off can leave a tiny diagonal in an all-solid aggregate
-    for P in range(co[l + 1], co[l + 1] + Nx * Ny * Nz):
-        if diag[P] < 1e-300:
+                dg = diag[P]
+                for c, inside in ((0, wi), (1, ei), (2, sj), (3, nj), (4, bk), (5, fk)):
+                    v = C[c][P]
+                    if inside:
+                        dg -= v
+                    else:
+                        C[c][Pc] += scale * v
+                diag[Pc] += scale * dg
+    for P in range(co[l + 1], co[l + 2]):
+        if diag[P] < 1e-300:   # round-off in an aggregate of solid cells
             diag[P] = 0.0
 
 
 @njit
-def _vcycle(b, x, r, diag, c0, c1, c2, co, fo, sh, ratio, nlev, coarse_sweeps):
-    """x = M^-1 b on level 0 (x, r are work buffers over all levels)."""
-    for l in range(nlev - 1):
-        n = sh[l, 0] * sh[l, 1] * sh[l, 2]
-        for P in range(co[l], co[l] + n):
-            x[P] = 0.0
-        _gs(l, x, b, diag, c0, c1, c2, co, fo, sh, True)
-        _apply(l, x, r, diag, c0, c1, c2, co, fo, sh)
-        # restrict the residual into the next level's right-hand side
-        nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-        Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
-        m = sh[l + 1, 0] * Ny * Nz
-        for P in range(co[l + 1], co[l + 1] + m):
-            b[P] = 0.0
-        for i in range(nx):
-            for j in range(ny):
-                for k in range(nz):
-                    P = co[l] + (i * ny + j) * nz + k
-                    Pc = co[l + 1] + ((i // ratio[l, 0]) * Ny + j // ratio[l, 1]) * Nz + k // ratio[l, 2]
-                    b[Pc] += b[P] - r[P]
-    L = nlev - 1
-    n = sh[L, 0] * sh[L, 1] * sh[L, 2]
-    for P in range(co[L], co[L] + n):
-        x[P] = 0.0
-    for _ in range(coarse_sweeps):
-        _gs(L, x, b, diag, c0, c1, c2, co, fo, sh, True)
-        _gs(L, x, b, diag, c0, c1, c2, co, fo, sh, False)
-    for l in range(nlev - 2, -1, -1):
-        nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-        Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
-        for i in range(nx):
-            for j in range(ny):
-                for k in range(nz):
-                    P = co[l] + (i * ny + j) * nz + k
-                    Pc = co[l + 1] + ((i // ratio[l, 0]) * Ny + j // ratio[l, 1]) * Nz + k // ratio[l, 2]
-                    if diag[P] != 0.0:
-                        x[P] += x[Pc]
-        _gs(l, x, b, diag, c0, c1, c2, co, fo, sh, False)
+def _restrict(l, b, r, co, sh, ratio):
+    """b[l+1] = aggregate sums of the residual b[l] - r[l]."""
+    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
+    Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
+    for P in range(co[l + 1], co[l + 2]):
+        b[P] = 0.0
+    for i in range(nx):
+        for j in range(ny):
+            P = co[l] + (i * ny + j) * nz
+            Pc = co[l + 1] + ((i // ratio[l, 0]) * Ny + j // ratio[l, 1]) * Nz
+            for k in range(nz):
+                b[Pc + k // ratio[l, 2]] += b[P + k] - r[P + k]
 
 
 @njit
-def _pcg(rhs, p, vol_dt, tol, max_iter, singular, diag, c0, c1, c2, co, fo, sh, ratio, nlev,
-         coarse_sweeps, b, x, r, res, z, q, d):
-    """Solve A p = rhs on level 0 (p holds the first guess).  Returns
-    (iterations, final max |r| dt / V)."""
-    n0 = sh[0, 0] * sh[0, 1] * sh[0, 2]
+def _prolong_add(l, x, idiag, co, sh, ratio):
+    """x[l] += the coarse correction x[l+1], constant over each aggregate."""
+    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
+    Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
+    for i in range(nx):
+        for j in range(ny):
+            P = co[l] + (i * ny + j) * nz
+            Pc = co[l + 1] + ((i // ratio[l, 0]) * Ny + j // ratio[l, 1]) * Nz
+            for k in range(nz):
+                if idiag[P + k] != 0.0:
+                    x[P + k] += x[Pc + k // ratio[l, 2]]
+
+
+@njit
+def _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth):
+    """x[0] = M^-1 b[0] by one V-cycle from zero (x, r: work over all levels).
+
+    Written as two loops over the levels, not as a recursion: a recursive
+    kernel loaded from Numba's on-disk cache crashed (segfault) here."""
     for l in range(nlev - 1):
-        _coarsen(l, diag, c0, c1, c2, co, fo, sh, ratio)
+        for P in range(co[l], co[l + 1]):
+            x[P] = 0.0
+        for _ in range(nsmooth):
+            _gs(l, x, b, idiag, C, co, sh, True)
+        _apply(l, x, r, diag, C, co, sh)
+        _restrict(l, b, r, co, sh, ratio)
+    L = nlev - 1
+    for P in range(co[L], co[L + 1]):
+        x[P] = 0.0
+    for _ in range(coarse_sweeps):
+        _gs(L, x, b, idiag, C, co, sh, True)
+        _gs(L, x, b, idiag, C, co, sh, False)
+    for l in range(nlev - 2, -1, -1):
+        _prolong_add(l, x, idiag, co, sh, ratio)
+        for _ in range(nsmooth):
+            _gs(l, x, b, idiag, C, co, sh, False)
+
+
+@njit
+def _pcg(rhs, p, vol_dt, tol, max_iter, singular, diag, idiag, C, co, sh, ratio, nlev,
+         coarse_sweeps, nsmooth, scale, b, x, r, res, q, d, pf):
+    """Solve A p = rhs on level 0 (p holds the first guess).  Returns
+    (iterations, final max |r| dt / V).  Work vectors span all levels and margins."""
+    n0 = co[1] - co[0]
+    o = co[0]
+    for l in range(nlev - 1):
+        _coarsen(l, diag, C, co, sh, ratio, scale)
+    for P in range(diag.size):
+        idiag[P] = 1.0 / diag[P] if diag[P] > 0.0 else 0.0
     if singular:
         s, m = 0.0, 0
         for P in range(n0):
-            if diag[P] != 0.0:
+            if diag[o + P] != 0.0:
                 s += rhs[P]
                 m += 1
         if m > 0:
             for P in range(n0):
-                if diag[P] != 0.0:
+                if diag[o + P] != 0.0:
                     rhs[P] -= s / m
-    _apply(0, p, res, diag, c0, c1, c2, co, fo, sh)
+    for P in range(n0):
+        pf[o + P] = p[P] if diag[o + P] != 0.0 else 0.0
+    _apply(0, pf, res, diag, C, co, sh)
     err = 0.0
     for P in range(n0):
-        res[P] = rhs[P] - res[P] if diag[P] != 0.0 else 0.0
-        if diag[P] == 0.0:
-            p[P] = 0.0
-        err = max(err, abs(res[P]) * vol_dt[P])
-    if err <= tol:
-        return 0, err
-    for P in range(n0):
-        b[P] = res[P]
-    _vcycle(b, x, r, diag, c0, c1, c2, co, fo, sh, ratio, nlev, coarse_sweeps)
-    rz = 0.0
-    for P in range(n0):
-        z[P] = x[P]
-        d[P] = z[P]
-        rz += res[P] * z[P]
+        res[o + P] = rhs[P] - res[o + P] if diag[o + P] != 0.0 else 0.0
+        err = max(err, abs(res[o + P]) * vol_dt[P])
     it = 0
-    while it < max_iter:
-        it += 1
-        _apply(0, d, q, diag, c0, c1, c2, co, fo, sh)
-        dq = 0.0
-        for P in range(n0):
-            dq += d[P] * q[P]
-        if dq <= 0.0:
-            break
-        a = rz / dq
-        err = 0.0
-        for P in range(n0):
-            p[P] += a * d[P]
-            res[P] -= a * q[P]
-            err = max(err, abs(res[P]) * vol_dt[P])
-        if err <= tol:
-            break
-        for P in range(n0):
+    if err > tol:
+        for P in range(o, o + n0):
             b[P] = res[P]
-        _vcycle(b, x, r, diag, c0, c1, c2, co, fo, sh, ratio, nlev, coarse_sweeps)
-        rz_new = 0.0
-        for P in range(n0):
-            rz_new += res[P] * x[P]
-        beta = rz_new / rz
-        rz = rz_new
-        for P in range(n0):
-            d[P] = x[P] + beta * d[P]
+        _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth)
+        rz = 0.0
+        for P in range(o, o + n0):
+            d[P] = x[P]
+            rz += res[P] * x[P]
+        while it < max_iter:
+            it += 1
+            _apply(0, d, q, diag, C, co, sh)
+            dq = 0.0
+            for P in range(o, o + n0):
+                dq += d[P] * q[P]
+            if dq <= 0.0:
+                break
+            a = rz / dq
+            err = 0.0
+            for P in range(n0):
+                pf[o + P] += a * d[o + P]
+                res[o + P] -= a * q[o + P]
+                err = max(err, abs(res[o + P]) * vol_dt[P])
+            if err <= tol:
+                break
+            for P in range(o, o + n0):
+                b[P] = res[P]
+            _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth)
+            rz_new = 0.0
+            for P in range(o, o + n0):
+                rz_new += res[P] * x[P]
+            beta = rz_new / rz
+            rz = rz_new
+            for P in range(o, o + n0):
+                d[P] = x[P] + beta * d[P]
     if singular:
         s, m = 0.0, 0
-        for P in range(n0):
+        for P in range(o, o + n0):
             if diag[P] != 0.0:
-                s += p[P]
+                s += pf[P]
                 m += 1
-        for P in range(n0):
+        for P in range(o, o + n0):
             if diag[P] != 0.0:
-                p[P] -= s / max(m, 1)
+                pf[P] -= s / max(m, 1)
+    for P in range(n0):
+        p[P] = pf[o + P]
     return it, err
 
 
 class Hierarchy:
-    """Level shapes and flat buffers for a grid of ``n`` cells."""
+    """Level shapes and flat buffers for a grid of ``n`` cells.
+
+    Cells of level l occupy ``[co[l], co[l+1])`` of every buffer, after a
+    margin of zeros as wide as the largest stride and with one after the
+    last level, so that the kernels need no bounds tests."""
 
     def __init__(self, n):
         shapes, ratios = [tuple(n)], []
@@ -268,25 +242,29 @@ class Hierarchy:
             shapes.append(tuple((m + q - 1) // q for m, q in zip(s, r)))
         ratios.append((1, 1, 1))
         self.nlev = len(shapes)
-        self.sh = np.array(shapes, np.int64)
+        self.sh = np.array(shapes + [(0, 0, 0)], np.int64)
         self.ratio = np.array(ratios, np.int64)
-        cells = self.sh.prod(axis=1)
-        self.co = np.concatenate([[0], np.cumsum(cells)]).astype(np.int64)
-        self.fo = np.zeros((3, self.nlev + 1), np.int64)
-        for d in range(3):
-            nf = np.array([c // s[d] * (s[d] + 1) for c, s in zip(cells, self.sh)])
-            self.fo[d] = np.concatenate([[0], np.cumsum(nf)])
-        tot = int(self.co[-1])
+        cells = self.sh[:-1].prod(axis=1)
+        margin = int(max(s[1] * s[2] for s in self.sh)) + 1
+        self.co = (margin + np.concatenate([[0], np.cumsum(cells)])).astype(np.int64)
+        tot = int(self.co[-1]) + margin
         self.diag = np.zeros(tot)
-        self.c = [np.zeros(int(self.fo[d, -1])) for d in range(3)]
-        self.work = [np.zeros(tot) for _ in range(3)] + [np.zeros(int(cells[0])) for _ in range(4)]
+        self.idiag = np.zeros(tot)
+        self.C = np.zeros((6, tot))
+        self.work = [np.zeros(tot) for _ in range(7)]
 
     def load(self, coef, diag):
-        n0 = int(self.sh[0].prod())
-        self.diag[:n0] = diag.ravel()
-        for d in range(3):
-            m = coef[d].size
-            self.c[d][:m] = coef[d].ravel()
+        """Level 0 from the compact face couplings of ``operator.PressureProblem``."""
+        o, n0 = int(self.co[0]), int(self.co[1] - self.co[0])
+        self.diag[o:o + n0] = diag.ravel()
+        sl = slice(o, o + n0)
+        c0, c1, c2 = coef
+        self.C[0, sl] = c0[:-1].ravel()
+        self.C[1, sl] = c0[1:].ravel()
+        self.C[2, sl] = c1[:, :-1].ravel()
+        self.C[3, sl] = c1[:, 1:].ravel()
+        self.C[4, sl] = c2[:, :, :-1].ravel()
+        self.C[5, sl] = c2[:, :, 1:].ravel()
 
 
 class MultigridPCG:
@@ -300,8 +278,9 @@ class MultigridPCG:
 
     name = "mg-pcg"
 
-    def __init__(self, tolerance=1e-10, max_iterations=200, coarse_sweeps=10):
+    def __init__(self, tolerance=1e-8, max_iterations=200, coarse_sweeps=10, smoothing=2, coarse_scale=0.5):
         self.tolerance, self.max_iterations, self.coarse_sweeps = tolerance, max_iterations, coarse_sweeps
+        self.smoothing, self.coarse_scale = smoothing, coarse_scale
         self.h = None
 
     def solve(self, problem, dt, singular=False):
@@ -316,6 +295,6 @@ class MultigridPCG:
         p = problem.p.reshape(-1)
         rhs = problem.rhs.reshape(-1).copy()
         it, err = _pcg(rhs, p, self._vol_dt, self.tolerance, self.max_iterations, singular,
-                       h.diag, h.c[0], h.c[1], h.c[2], h.co, h.fo, h.sh, h.ratio, h.nlev,
-                       self.coarse_sweeps, *h.work)
+                       h.diag, h.idiag, h.C, h.co, h.sh, h.ratio, h.nlev,
+                       self.coarse_sweeps, self.smoothing, self.coarse_scale, *h.work)
         return int(it), float(err)
