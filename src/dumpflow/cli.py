@@ -58,6 +58,18 @@ def _cmd_check(args) -> int:
     print(tomli_w.dumps(_drop_none(res["case"])))
     d = res["derived"]
     print("# derived numbers")
+    if "fluid_grid" in d:
+        print(f"fluid grid            {' x '.join(map(str, d['fluid_grid']))} cells ({d['fluid_cells']}, "
+              f"{d['fluid_solid_cells']} solid), smallest {d['fluid_smallest_cell_m']:.4g} m")
+        print(f"water                 {d['water_volume_m3']:.4g} m^3 (2D: per metre), deepest column "
+              f"{d['water_depth_max_m']:.4g} m")
+        print(f"fluid time step       <= {d['fluid_dt_gravity_wave_s']:.3g} s (gravity wave), "
+              f"~{d['fluid_dt_at_free_fall_speed_s']:.3g} s at the free-fall speed of the deepest column, "
+              f"max {d['fluid_max_dt_s']:g} s")
+        print(f"sides                 {', '.join(f'{k} {v}' for k, v in d['fluid_sides'].items())}")
+    if "mobile_particles" not in d:
+        print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB")
+        return 0
     print(f"mobile particles      {d['mobile_particles']}")
     print(f"fixed particles       {d['fixed_particles']}")
     print(f"DEM time step         {d['dem_dt_s']:.4g} s ({'auto' if d['dem_dt_auto'] else 'set by the case'})")
@@ -79,8 +91,11 @@ def _cmd_run(args) -> int:
     if out.exists() and not out.is_dir():
         raise DumpflowError(f"--out {out}: exists and is not a folder")
     model = build_model(case)
-    print(f"[dumpflow] {case.name}: {model.particles.n_mobile} particles, DEM dt {model.dt:.3g} s, "
-          f"t_end {case.time.end:g} s -> {out}", file=sys.stderr)
+    if case.particles is not None:
+        what = f"{model.particles.n_mobile} particles, DEM dt {model.dt:.3g} s"
+    else:
+        what = f"fluid grid {model.grid.describe()}"
+    print(f"[dumpflow] {case.name}: {what}, t_end {case.time.end:g} s -> {out}", file=sys.stderr)
     sim = Simulation(case, model, out, progress=not args.no_progress)
     try:
         s = sim.run()
@@ -88,12 +103,14 @@ def _cmd_run(args) -> int:
         print(f"dumpflow: interrupted; outputs up to t = {model.time:.4g} s are in {out}", file=sys.stderr)
         return 130
     keys = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
-            "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit"]
+            "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
+            "water_volume_rel_error", "fluid_max_speed_m_s", "gauges"]
     for k in keys:
         if k in s and s[k] is not None:
             v = s[k]
-            print(f"{k:<22}{v:.6g}" if isinstance(v, float) else f"{k:<22}{v}")
-    print(f"outputs in {out}/ (summary.json, timeseries.csv, case.toml, particles_final.csv)")
+            print(f"{k:<26}{v:.6g}" if isinstance(v, float) else f"{k:<26}{v}")
+    files = "summary.json, timeseries.csv, case.toml" + (", particles_final.csv" if case.particles else "")
+    print(f"outputs in {out}/ ({files})")
     return 0
 
 

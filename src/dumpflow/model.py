@@ -77,6 +77,10 @@ class DEMModel:
         return len(hit)
 
     # -- the step ------------------------------------------------------------------
+    def advance_to(self, t: float) -> None:
+        """DEM steps up to time t [s] (to the nearest step)."""
+        self.step(max(0, int(round((t - self.time) / self.dt))))
+
     def step(self, nsteps: int) -> None:
         p = self.particles
         nl, done, rebuilds, _, bad = advance(

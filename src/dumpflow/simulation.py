@@ -19,12 +19,10 @@ from . import __version__
 from .diagnostics.bed import bed_height, solid_fraction
 from .diagnostics.contacts import contact_stats
 from .diagnostics.deposit import deposit_metrics
+from .diagnostics.probes import build_probes, merge_summary
 from .errors import DumpflowError, SimulationDiverged
 from .output.files import write_csv, write_json, write_toml
 from .progress import Progress
-
-TIMESERIES_HEADER = ["t_s", "kinetic_energy_J", "max_speed_m_s", "n_contacts", "max_overlap_rel",
-                     "n_particles_lost"]
 
 
 class Interrupted(Exception):
@@ -46,19 +44,19 @@ class Simulation:
         self.step_wall_time = 0.0
         self.compile_time = 0.0
         self.message = ""
+        self.probes = build_probes(case, model)
+        self.header = ["t_s"] + [c for pr in self.probes for c in pr.columns]
+        self.has_particles = case.particles is not None
+        self.has_fluid = case.fluid is not None
 
     # -- diagnostics ---------------------------------------------------------------
     def diagnostics_row(self) -> list:
-        m, p = self.model, self.model.particles
-        live = p.mobile & p.active
-        speed = float(np.sqrt((p.vel[live] ** 2).sum(axis=1)).max()) if live.any() else 0.0
-        nc, overlap, _ = contact_stats(p.arrays(), m.neighbors, m.wall_arrays)
-        return [m.time, p.kinetic_energy(), speed, int(nc), float(overlap), int(p.lost.sum())]
+        return [self.model.time] + [v for pr in self.probes for v in pr.sample(self.model)]
 
     # -- stages --------------------------------------------------------------------------
-    def _timed_step(self, n: int) -> None:
+    def _timed_advance(self, t: float) -> None:
         t0 = _time.perf_counter()
-        self.model.step(n)
+        self.model.advance_to(t)
         self.step_wall_time += _time.perf_counter() - t0
 
     def settle(self) -> dict:
@@ -96,7 +94,8 @@ class Simulation:
         c, m = self.case, self.model
         start = _time.perf_counter()
         t0 = _time.perf_counter()
-        m.step(0)                           # compiles the kernels, or loads them from the cache
+        if self.has_particles:
+            m.step(0)                       # compiles the kernels, or loads them from the cache
         self.compile_time = _time.perf_counter() - t0
         old_term = signal.signal(signal.SIGTERM, _raise_interrupted) if _main_thread() else None
         try:
@@ -105,17 +104,13 @@ class Simulation:
                 self.settle_info = self.settle()
             if self.out is not None:
                 write_toml(self.out / "case.toml", c.model_dump(mode="json"))
-            n_total = int(round(c.time.end / m.dt))
-            per_out = max(1, int(round(c.time.output_interval / m.dt)))
+            n_out = max(1, int(round(c.time.end / c.time.output_interval)))
             self.rows = [self.diagnostics_row()]
             bar = Progress("running", c.time.end, self.progress)
-            done = 0
-            while done < n_total:
-                n = min(per_out, n_total - done)
-                self._timed_step(n)
-                done += n
+            for k in range(1, n_out + 1):
+                self._timed_advance(c.time.end if k == n_out else k * c.time.output_interval)
                 self.rows.append(self.diagnostics_row())
-                bar.update(m.time, f"{m.particles.n_mobile * done / max(self.step_wall_time, 1e-9):.2e} particle-steps/s")
+                bar.update(m.time, self._rate())
                 if self.out is not None and len(self.rows) % 10 == 0:
                     self.write_timeseries()
             bar.close()
@@ -134,25 +129,61 @@ class Simulation:
                 self.write_outputs()
         return self.summary()
 
+    def _rate(self) -> str:
+        m, w = self.model, max(self.step_wall_time, 1e-9)
+        if self.has_particles:
+            return f"{m.particles.n_mobile * m.steps / w:.2e} particle-steps/s"
+        return f"dt {m.dt:.2e} s ({m.dt_limited_by}), {m.grid.n_cells * m.steps / w:.2e} cell-steps/s"
+
     # -- outputs ---------------------------------------------------------------------------
     def summary(self) -> dict:
-        c, m, p = self.case, self.model, self.model.particles
-        mob = p.mobile
-        steps = m.steps
-        row = self.rows[-1] if self.rows else self.diagnostics_row()
-        lim = m.time_step_limit
+        c, m = self.case, self.model
         s = {
             "case": c.name, "version": __version__, "dimension": c.dimension, "status": self.status,
             "sim_time_s": m.time, "wall_time_s": self.wall_time, "compile_time_s": self.compile_time,
-            "fluid_steps": 0, "dem_steps": steps,
-            "n_particles": int(mob.sum()), "n_fixed_particles": int((~mob).sum()),
-            "n_particles_lost": int(p.lost.sum()), "water_volume_rel_error": None,
-            "dem_dt_s": m.dt, "dem_dt_limit_s": lim.dt_max, "dem_dt_limited_by": lim.limited_by,
-            "particle_steps_per_s": int(mob.sum()) * steps / self.step_wall_time if self.step_wall_time else None,
-            "kinetic_energy_J": row[1], "max_overlap_rel": row[4], "neighbor_list_rebuilds": m.rebuilds,
+            "fluid_steps": 0, "dem_steps": 0, "n_particles": 0, "n_particles_lost": 0,
+            "water_volume_rel_error": None,
         }
+        rows = np.array(self.rows if self.rows else [self.diagnostics_row()], dtype=float)
+        t, col = rows[:, 0], 1
+        for pr in self.probes:
+            merge_summary(s, pr.summarise(t, rows[:, col:col + len(pr.columns)], m))
+            col += len(pr.columns)
+        if self.has_particles:
+            self._particle_summary(s)
+        if self.has_fluid:
+            self._fluid_summary(s)
         if self.message:
             s["message"] = self.message
+        return s
+
+    def _fluid_summary(self, s: dict) -> None:
+        m = self.model
+        steps = max(m.steps, 1)
+        cells = m.grid.n_cells
+        s.update({
+            "fluid_steps": m.steps, "fluid_grid": list(m.grid.n), "fluid_cells": cells,
+            "fluid_dt_last_s": m.dt, "fluid_dt_limited_by": m.dt_limited_by,
+            "vof_substeps": m.vof_substeps,
+            "pressure_solver": m.pressure.name, "pressure_iterations_mean": m.solve_iterations / steps,
+            "cell_steps_per_s": cells * m.steps / self.step_wall_time if self.step_wall_time else None,
+            "phase_us_per_cell_step": {k: 1e6 * v / (cells * steps) for k, v in m.phase_time.items()},
+            "water_volume_initial_m3": m.initial_water_volume,
+        })
+
+    def _particle_summary(self, s: dict) -> None:
+        c, m, p = self.case, self.model, self.model.particles
+        mob = p.mobile
+        steps = m.steps
+        lim = m.time_step_limit
+        s.update({
+            "dem_steps": steps,
+            "n_particles": int(mob.sum()), "n_fixed_particles": int((~mob).sum()),
+            "n_particles_lost": int(p.lost.sum()),
+            "dem_dt_s": m.dt, "dem_dt_limit_s": lim.dt_max, "dem_dt_limited_by": lim.limited_by,
+            "particle_steps_per_s": int(mob.sum()) * steps / self.step_wall_time if self.step_wall_time else None,
+            "neighbor_list_rebuilds": m.rebuilds,
+        })
         if self.settle_info is not None:
             s["settle"] = self.settle_info
         live = mob & p.active
@@ -168,20 +199,23 @@ class Simulation:
             diam = 2.0 * float(p.radius[mob].max())
             s["deposit"] = deposit_metrics(p.pos[live, 0], y, r, d.floor_y, d.bin_width or diam,
                                            d.min_thickness or diam, (c.domain.lower[0], c.domain.upper[0]))
-        return s
 
     def write_timeseries(self) -> None:
-        write_csv(self.out / "timeseries.csv", TIMESERIES_HEADER, self.rows)
+        write_csv(self.out / "timeseries.csv", self.header, self.rows)
 
     def write_outputs(self) -> None:
-        p = self.model.particles
         self.write_timeseries()
+        if self.has_particles:
+            self.write_particles()
+        write_json(self.out / "summary.json", self.summary())
+
+    def write_particles(self) -> None:
+        p = self.model.particles
         header = ["x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "diameter_m", "density_kg_m3",
                   "fixed", "lost"]
         rows = [[*map(float, p.pos[i]), *map(float, p.vel[i]), float(2 * p.radius[i]), float(p.density[i]),
                  int(not p.mobile[i]), int(p.lost[i])] for i in range(len(p))]
         write_csv(self.out / "particles_final.csv", header, rows)
-        write_json(self.out / "summary.json", self.summary())
 
 
 def _raise_interrupted(signum, frame):

@@ -47,7 +47,82 @@ def check_particles(p: ParticleSet, case: Case) -> None:
                     f"(distance {dist:.4g} m < radius {p.radius[i]:.4g} m); particles must start clear of walls")
 
 
-def build_model(case: Case, particles: ParticleSet | None = None) -> DEMModel:
+def grid_faces(case) -> list[np.ndarray]:
+    """Face coordinates of the fluid grid along x, y, z [m]; ValueError naming
+    the parameter for a grid that cannot be built."""
+    g = case.fluid.grid
+    lo, hi = np.asarray(case.domain.lower, float), np.asarray(case.domain.upper, float)
+    flat = case.dimension == 2
+    faces = []
+    for d, a in enumerate("xyz"):
+        if d == 2 and flat:
+            if g.cells is not None and g.cells[2] != 1:
+                raise ValueError(f"fluid.grid.cells: a 2D case has 1 cell in z (got {g.cells[2]})")
+            faces.append(np.array([lo[2], lo[2] + 1.0]))     # unit depth
+            continue
+        ext = hi[d] - lo[d]
+        if g.cells is not None:
+            n = int(g.cells[d])
+            where = f"fluid.grid.cells[{d}]"
+            f = np.linspace(lo[d], hi[d], n + 1)
+        elif g.cell_size is not None:
+            n = int(round(ext / g.cell_size))
+            where = f"fluid.grid.cell_size (gives {n} cells along {a})"
+            f = np.linspace(lo[d], hi[d], max(n, 1) + 1)
+        else:
+            blocks = getattr(g, a)
+            if blocks is None:
+                raise ValueError(f"fluid.grid.{a}: the blocks along {a} are missing (the grid is given in blocks)")
+            total = sum(b.length for b in blocks)
+            if abs(total - ext) > 1e-9 * max(ext, 1.0):
+                raise ValueError(f"fluid.grid.{a}: the blocks add up to {total:.6g} m, the domain is {ext:.6g} m long in {a}")
+            pieces, x0 = [np.array([lo[d]])], lo[d]
+            for b in blocks:
+                pieces.append(x0 + b.length * np.arange(1, b.cells + 1) / b.cells)
+                x0 += b.length
+            f = np.concatenate(pieces)
+            f[-1] = hi[d]
+            n = len(f) - 1
+            where = f"fluid.grid.{a}"
+        if n < 3:
+            raise ValueError(f"{where}: at least 3 cells are needed along {a} (got {n})")
+        faces.append(f)
+    return faces
+
+
+def build_grid(case):
+    from ..grid import Grid
+    faces = grid_faces(case)
+    centres = [0.5 * (f[1:] + f[:-1]) for f in faces]
+    n = tuple(len(c) for c in centres)
+    solid = np.zeros(n, bool)
+    for ob in case.fluid.obstacles:
+        inside = [((c >= ob.lower[d]) & (c <= ob.upper[d])) if not (d == 2 and case.dimension == 2)
+                  else np.ones(1, bool) for d, c in enumerate(centres)]
+        solid |= inside[0][:, None, None] & inside[1][None, :, None] & inside[2][None, None, :]
+    return Grid(faces, sides=case.fluid.sides, solid=solid, flat_z=case.dimension == 2)
+
+
+def build_fluid(case):
+    """The FluidModel of a case (the same constructor the Python API calls)."""
+    from ..fluid.initial import initial_water_fraction
+    from ..fluid.model import FluidModel
+    f = case.fluid
+    grid = build_grid(case)
+    F = initial_water_fraction(f.water, grid)
+    return FluidModel(grid, F, fluids=f.properties, gravity=case.gravity, advection=f.advection,
+                      pressure=f.pressure.build(), free_surface=f.free_surface.build(),
+                      turbulence=f.turbulence.model_copy(), cfl=f.cfl, vof_courant=f.vof_courant,
+                      max_dt=f.max_dt, v_max=f.v_max)
+
+
+def build_model(case: Case, particles: ParticleSet | None = None):
+    """The model of a case: DEM, fluid, or (later) both coupled."""
+    if case.particles is None:
+        return build_fluid(case)
+    if case.fluid is not None:
+        raise DumpflowError("particles and fluid together need the coupling, which is not built yet "
+                            "(run the particles or the fluid alone)")
     p = particles if particles is not None else build_particles(case)
     d = case.dem
     return DEMModel(p, case.walls, contact=d.contact, rolling=d.rolling, gravity=case.gravity,

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..particles.contact_laws import HertzMindlin, LinearSpringDashpot
@@ -16,6 +17,7 @@ from ..particles.fixed import FixedParticleLine
 from ..particles.insertion import RandomFill
 from ..particles.tangential import ConstantRollingTorque, NoRollingResistance
 from ..particles.walls import Wall, check_box_order
+from .fluid_schema import DamBreak, FluidSpec, Gauge
 
 Vec3 = tuple[float, float, float]
 
@@ -89,14 +91,17 @@ class Deposit(_Section):
 
 
 class Case(_Section):
-    """A dumpflow case."""
+    """A dumpflow case: particles, fluid, or both."""
 
     name: str = "case"
     description: str = ""
     dimension: Literal[2, 3] = 3
     gravity: Vec3 = (0.0, -9.81, 0.0)
-    domain: Domain
-    particles: Particles
+    domain: Domain | None = Field(None, description="required unless a scenario (dam_break) sets it")
+    particles: Particles | None = None
+    fluid: FluidSpec | None = None
+    gauges: list[Gauge] = Field(default_factory=list)
+    dam_break: DamBreak | None = None
     fixed_particles: list[FixedParticleLine] = Field(default_factory=list)
     walls: list[Wall] = Field(default_factory=list)
     dem: DEM = Field(default_factory=DEM)
@@ -108,9 +113,75 @@ class Case(_Section):
 
     @model_validator(mode="after")
     def _flat(self):
+        if self.dam_break is not None:
+            self._apply_dam_break()
+        if self.domain is None:
+            raise ValueError("domain is required: domain = {lower = [x, y, z], upper = [x, y, z]} [m]")
+        if self.particles is None and self.fluid is None:
+            raise ValueError("the case has neither particles nor fluid: give [particles], [fluid] or both")
+        if self.particles is None:
+            if self.settle.enabled:
+                raise ValueError("settle.enabled needs particles")
+            if self.metrics:
+                raise ValueError(f"metrics {self.metrics} need particles")
         flat = self.domain.upper[2] == self.domain.lower[2]
         if self.dimension == 2 and not flat:
             raise ValueError("dimension = 2 needs a flat domain: domain.lower z == domain.upper z")
         if self.dimension == 3 and flat:
             raise ValueError("dimension = 3 needs a domain of non-zero z extent (or set dimension = 2)")
+        if self.fluid is not None:
+            self._check_fluid()
         return self
+
+    def all_gauges(self) -> list[Gauge]:
+        return list(self.gauges) + (list(self.dam_break.gauges) if self.dam_break is not None else [])
+
+    def _apply_dam_break(self):
+        """The tank and the water column of the dam-break scenario."""
+        from ..fluid.initial import WaterBox
+        db = self.dam_break
+        if db.column_width >= db.tank_length:
+            raise ValueError(f"dam_break.column_width = {db.column_width} m does not fit in "
+                             f"dam_break.tank_length = {db.tank_length} m: the water would be placed outside the tank")
+        if db.column_height >= db.tank_height:
+            raise ValueError(f"dam_break.column_height = {db.column_height} m does not fit under "
+                             f"dam_break.tank_height = {db.tank_height} m: the water would be placed outside the tank")
+        if (db.tank_depth == 0.0) != (self.dimension == 2):
+            raise ValueError("dam_break.tank_depth must be 0 in 2D and positive in 3D")
+        dom = Domain(lower=(0.0, 0.0, 0.0), upper=(db.tank_length, db.tank_height, db.tank_depth))
+        if self.domain is not None and self.domain != dom:
+            raise ValueError(f"with dam_break the tank sets the domain ({dom.lower}..{dom.upper} m); "
+                             f"remove domain or set dam_break.tank_length/tank_height instead")
+        self.domain = dom
+        if self.fluid is None:
+            raise ValueError("dam_break needs a [fluid] section (at least fluid.grid)")
+        col = WaterBox(lower=(0.0, 0.0, 0.0), upper=(db.column_width, db.column_height, db.tank_depth or 1.0))
+        if self.fluid.water and self.fluid.water != [col]:
+            raise ValueError("with dam_break the water column comes from dam_break.column_width/column_height; "
+                             "remove fluid.water")
+        self.fluid.water = [col]
+
+    def _check_fluid(self):
+        lo, hi = np.asarray(self.domain.lower), np.asarray(self.domain.upper)
+        f = self.fluid
+        for i, w in enumerate(f.water):
+            try:
+                w.check(lo, hi)
+            except ValueError as e:
+                raise ValueError(f"fluid.water.{i}: {e}") from None
+        for i, ob in enumerate(f.obstacles):
+            for d, a in enumerate("xyz"):
+                if d == 2 and self.dimension == 2:
+                    continue
+                if not (lo[d] - 1e-12 <= ob.lower[d] < ob.upper[d] <= hi[d] + 1e-12):
+                    raise ValueError(f"fluid.obstacles.{i}: {a} range {ob.lower[d]}..{ob.upper[d]} m must be "
+                                     f"increasing and inside the domain {lo[d]}..{hi[d]} m")
+        from .build import grid_faces
+        faces = grid_faces(self)           # raises ValueError with the parameter named
+        for g in self.all_gauges():
+            if not faces[0][0] <= g.x <= faces[0][-1]:
+                raise ValueError(f"gauge {g.name}: x = {g.x} m is outside the domain {lo[0]}..{hi[0]} m")
+        if self.dimension == 2:
+            if "open" in (f.sides["-z"], f.sides["+z"]):
+                raise ValueError("fluid.sides: a 2D case has no open z sides (its z axis is flat)")
+            f.sides["-z"] = f.sides["+z"] = "free-slip"      # what a flat axis means

@@ -10,6 +10,43 @@ from ..particles.timestep import dem_time_step_limit
 
 
 def derived_numbers(case) -> dict:
+    out = {}
+    if case.particles is not None:
+        out.update(dem_numbers(case))
+    if case.fluid is not None:
+        out.update(fluid_numbers(case))
+    return out
+
+
+def fluid_numbers(case) -> dict:
+    """Grid, water and the first step's limits, without running."""
+    from ..case.build import build_grid
+    from ..fluid.initial import initial_water_fraction
+    grid = build_grid(case)
+    F = initial_water_fraction(case.fluid.water, grid)
+    vol = float((F * grid.volume[grid.interior()]).sum())
+    h = [np.diff(f) for f, a in zip(grid.faces, grid.active) if a]
+    g = float(np.linalg.norm(case.gravity))
+    depth = float((F[:, :, :] * np.diff(grid.faces[1])[None, :, None]).sum(axis=1).max())
+    c = case.fluid.cfl
+    hx = min(float(np.diff(grid.faces[d]).min()) for d in range(3) if grid.active[d] and d != 1)
+    dt_wave = c * hx / np.sqrt(g * max(depth, 1e-9)) if g > 0 else float("inf")
+    u_fall = float(np.sqrt(2.0 * g * depth))
+    dt_adv = c * min(float(x.min()) for x in h) / max(u_fall, 1e-12)
+    # ~45 doubles per cell (velocities, predictor, fluxes, properties, k-eps work) + multigrid ~ 2x cells x 10
+    memory = int(np.prod(grid.shape)) * 45 * 8 + grid.n_cells * 20 * 8
+    return {
+        "fluid_grid": list(grid.n), "fluid_cells": grid.n_cells, "fluid_solid_cells": int(grid.solid.sum()),
+        "fluid_smallest_cell_m": min(float(x.min()) for x in h),
+        "water_volume_m3": vol, "water_depth_max_m": depth,
+        "fluid_dt_gravity_wave_s": dt_wave, "fluid_dt_at_free_fall_speed_s": dt_adv,
+        "fluid_max_dt_s": case.fluid.max_dt, "fluid_sides": case.fluid.sides,
+        "fluid_memory_estimate_MB": memory / 1e6,
+        "memory_estimate_MB": memory / 1e6,
+    }
+
+
+def dem_numbers(case) -> dict:
     p = case.particles
     r = 0.5 * p.diameter
     mass = p.density * 4.0 / 3.0 * math.pi * r ** 3

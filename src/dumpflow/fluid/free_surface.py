@@ -147,7 +147,8 @@ class THINCVOF:
         self.beta = float(beta)
         self.sweep_count = 0
 
-    def advect(self, grid, F, vel, dt, work):
+    def advect(self, grid, F, vel, dt, work) -> float:
+        """Advance F by dt (in place); returns the water volume that left through open sides [m^3]."""
         from ..grid import fill_water_ghosts
         indicator, flux = work["indicator"], work["flux"]
         set_indicator(F, indicator)
@@ -156,8 +157,14 @@ class THINCVOF:
             axes = axes[::-1]
         self.sweep_count += 1
         g, n = np.array(grid.g), np.array(grid.n)
+        outflow = 0.0
         for d in axes:
             fill_water_ghosts(F, g, n, grid.side_kind)
             vof_sweep(F, indicator, vel[d], d, grid.open_face[d], grid.area[d], grid.width[d], grid.volume,
                       grid.fluid_cell, g, n, dt, self.beta, flux[d])
+            if grid.side_kind[2 * d] == 2 or grid.side_kind[2 * d + 1] == 2:
+                lo, hi = [slice(None)] * 3, [slice(None)] * 3
+                lo[d], hi[d] = grid.g[d], grid.g[d] + grid.n[d]
+                outflow += float(flux[d][tuple(hi)].sum() - flux[d][tuple(lo)].sum())
         fill_water_ghosts(F, g, n, grid.side_kind)
+        return outflow

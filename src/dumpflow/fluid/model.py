@@ -105,6 +105,7 @@ class FluidModel:
         self._h_min_horizontal = min(float(hh.min()) for d, hh in enumerate(h) if d != 1)
         self._properties()
         self.initial_water_volume = self.water_volume()
+        self.water_outflow = 0.0      # water that left through open sides [m^3]
 
     # -- diagnostics ------------------------------------------------------------------
     def water_volume(self) -> float:
@@ -112,6 +113,11 @@ class FluidModel:
         gr = self.grid
         sl = gr.interior()
         return float((self.state.F[sl] * gr.volume[sl] * (~gr.solid)).sum())
+
+    def water_volume_error(self) -> float:
+        """(V + outflow - V0) / V0 [-]: what the free surface created or lost."""
+        v0 = self.initial_water_volume
+        return (self.water_volume() + self.water_outflow - v0) / v0 if v0 > 0 else 0.0
 
     def water_fraction(self) -> np.ndarray:
         return self.state.F[self.grid.interior()]
@@ -168,7 +174,7 @@ class FluidModel:
     def _viscosity(self):
         s, gr = self.state, self.grid
         self.turbulence.eddy_viscosity(s, gr, s.mu_t)
-        np.multiply(s.mu + s.mu_t, s.alpha, out=s.mu_alpha)
+        np.multiply((s.mu + s.mu_t) / s.rho, s.alpha, out=s.mu_alpha)     # a nu_eff [m^2/s]
         fill_scalar_ghosts(s.mu_alpha, self._g, self._n)
         self.turbulence.wall_viscosity(s, gr, s.mu_alpha)
 
@@ -243,7 +249,7 @@ class FluidModel:
         nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))
         work = {"indicator": s.work["indicator"], "flux": s.work["flux"]}
         for _ in range(nsub):
-            self.free_surface.advect(gr, s.F, s.vel, dt / nsub, work)
+            self.water_outflow += self.free_surface.advect(gr, s.F, s.vel, dt / nsub, work)
         self.vof_substeps += nsub
         c1 = _t.perf_counter()
         self._properties()

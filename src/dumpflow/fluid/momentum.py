@@ -3,13 +3,22 @@
 Divided by rho a (a = void_fraction) and with continuity (eq. 6) the
 volume-averaged momentum equation reads
 
-    Du/Dt = -grad(p)/rho + g + div[a (mu + mu_t)(grad u + grad u^T)] / (rho a) + S / (rho a)
+    Du/Dt = -grad(p)/rho + g + div[a nu_eff (grad u + grad u^T)] / a + S / (rho a),
+    nu_eff = (mu + mu_t) / rho
 
 where S is the force density the particles exert on the fluid [N/m^3]
 (-F_D of eq. 7, zero without coupling).  The predictor advances all but the
 pressure term explicitly (Euler, as the paper):
 
-    u*_f = u_f + dt [ -(u.grad)u + viscous/(rho_f a_f) + g + S_f/(rho_f a_f) ]
+    u*_f = u_f + dt [ -(u.grad)u + viscous/a_f + g + S_f/(rho_f a_f) ]
+
+The viscous term is written with the kinematic viscosity of each cell rather
+than div(mu grad u)/rho_f: next to the surface a face of air density sits
+beside cells of water viscosity (with mu_t ~ 1 Pa s under k-epsilon), and
+mu_water/rho_air made the explicit viscous step unstable (measured: still
+water blew up in 10 steps).  Per cell nu_eff is bounded by the viscous step
+limit; the price is that the momentum the viscous stress exchanges across
+the surface is weighted by each side's own density, a minor term here.
 
 and the projection adds the pressure.  The advection term uses the scheme
 of ``advection.py`` on the face's own control volume; the viscous term is the
@@ -38,7 +47,7 @@ def _pick(d, I, J, K):
 @njit
 def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, areas, open_face, g_d,
               source, g, n, active, dt, out):
-    """u*_d on every open face of axis d (``mu_alpha`` = a (mu + mu_t) at cells, ghosts filled)."""
+    """u*_d on every open face of axis d (``mu_alpha`` = a nu_eff at cells [m^2/s], ghosts filled)."""
     nx, ny, nz = n
     gx, gy, gz = g
     U = vel[d]
@@ -113,4 +122,4 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, are
                         tau_m = mu_m * ((u_f - u_dn) / de[fe] + (Ue[I, J, K] - Ue[lo]) / dd[fd])
                         visc += (tau_p - tau_m) / we
                 ra = rho_face[I, J, K] * alpha_face[I, J, K]
-                out[I, J, K] = u_f + dt * (-adv + visc / ra + g_d + source[I, J, K] / ra)
+                out[I, J, K] = u_f + dt * (-adv + visc / alpha_face[I, J, K] + g_d + source[I, J, K] / ra)

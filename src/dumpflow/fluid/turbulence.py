@@ -79,7 +79,7 @@ class KEpsilon(BaseModel):
         ell = self.length_fraction * (grid.upper[0] - grid.lower[0])
         state.k[...] = k0
         state.eps[...] = max(self.C_mu ** 0.75 * k0 ** 1.5 / ell, EPS_MIN)
-        self.initial_k, self.initial_eps = k0, float(state.eps.flat[0])
+        state.initial_k, state.initial_eps = k0, float(state.eps.flat[0])
 
     def eddy_viscosity(self, state, grid, out):
         _nu_t(state.k, state.eps, state.rho, self.C_mu, out)
@@ -126,7 +126,7 @@ def log_law_wall(k, nu, y_p, C_mu):
 
 @njit
 def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu):
-    """Ghost viscosities across no-slip sides so that the wall-edge average is rho nu_wall a."""
+    """Ghost viscosities across no-slip sides so that the wall-edge average is a nu_wall [m^2/s]."""
     widths = (w0, w1, w2)
     for d in range(3):
         if g[d] == 0:
@@ -149,7 +149,7 @@ def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu)
                         P, Gh = (a, b, c), (a, b, gh)
                     nu = mu[P] / rho[P]
                     _, _, nu_w = log_law_wall(k[P], nu, 0.5 * widths[d][c], C_mu)
-                    mw = rho[P] * nu_w * alpha[P]
+                    mw = nu_w * alpha[P]
                     mu_alpha[Gh] = max(2.0 * mw - mu_alpha[P], 0.0)
 
 

@@ -1,0 +1,150 @@
+"""The ``[fluid]`` section of a case, the water-level gauges and the
+dam-break scenario.  Keys are the keyword names of the objects they build
+(``fluid/``); lengths in metres, times in seconds.
+"""
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..fluid.advection import TVD, Upwind
+from ..fluid.initial import WaterRegion
+from ..fluid.properties import Fluids
+from ..fluid.turbulence import KEpsilon, Laminar
+
+Vec3 = tuple[float, float, float]
+SideKind = Literal["no-slip", "free-slip", "open"]
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Block(_Section):
+    """A block of equal cells along one axis: ``length`` [m] in ``cells``."""
+
+    length: float = Field(..., gt=0, description="block length [m]")
+    cells: int = Field(..., ge=1, description="cells in the block [-]")
+
+
+class GridSpec(_Section):
+    """The fluid grid over the case domain: uniform (``cells`` or
+    ``cell_size``) or graded in blocks per axis (``x``, ``y``, ``z``: lists of
+    {length, cells} that add up to the domain).  In 2D the z axis is flat
+    (one cell of unit depth, 1 m)."""
+
+    cells: tuple[int, int, int] | None = Field(None, description="cells along x, y, z [-] (z: 1 in 2D)")
+    cell_size: float | None = Field(None, gt=0, description="uniform cell size [m]; cells = extent / size, rounded")
+    x: list[Block] | None = None
+    y: list[Block] | None = None
+    z: list[Block] | None = None
+
+    @model_validator(mode="after")
+    def _one_way(self):
+        ways = [self.cells is not None, self.cell_size is not None, any(b is not None for b in (self.x, self.y, self.z))]
+        if sum(ways) != 1:
+            raise ValueError("give the grid one way: cells = [nx, ny, nz], cell_size = h, or blocks x/y/z")
+        return self
+
+
+class Obstacle(_Section):
+    """A solid box [m]: the cells whose centres lie inside are solid."""
+
+    lower: Vec3
+    upper: Vec3
+
+
+class MultigridSpec(_Section):
+    """CG preconditioned by geometric multigrid (the fast solver, default)."""
+
+    solver: Literal["mg-pcg"] = "mg-pcg"
+    tolerance: float = Field(1e-8, gt=0, lt=1e-2, description="largest |div u| dt left in a cell [-]")
+    max_iterations: int = Field(200, ge=1)
+    smoothing: int = Field(2, ge=1, description="Gauss-Seidel sweeps before and after each coarse correction")
+    coarse_sweeps: int = Field(10, ge=1)
+
+    def build(self):
+        from ..fluid.pressure import MultigridPCG
+        return MultigridPCG(tolerance=self.tolerance, max_iterations=self.max_iterations,
+                            smoothing=self.smoothing, coarse_sweeps=self.coarse_sweeps)
+
+
+class HSMACSpec(_Section):
+    """The paper's HSMAC pressure-velocity iteration (Hirt & Cook 1972)."""
+
+    solver: Literal["hsmac"] = "hsmac"
+    tolerance: float = Field(1e-8, gt=0, lt=1e-2, description="largest |div u| dt left in a cell [-]")
+    max_iterations: int = Field(20000, ge=1)
+    relaxation: float = Field(1.8, gt=0, lt=2, description="over-relaxation factor [-]")
+
+    def build(self):
+        from ..fluid.pressure import HSMAC
+        return HSMAC(tolerance=self.tolerance, max_iterations=self.max_iterations, relaxation=self.relaxation)
+
+
+class THINCSpec(_Section):
+    """Volume of fluid with THINC/SW reconstruction (the only method now)."""
+
+    method: Literal["thinc"] = "thinc"
+    beta: float = Field(3.5, gt=0.5, le=10, description="interface steepness [-]")
+
+    def build(self):
+        from ..fluid.free_surface import THINCVOF
+        return THINCVOF(beta=self.beta)
+
+
+AdvectionSpec = Annotated[Upwind | TVD, Field(discriminator="scheme")]
+PressureSpec = Annotated[MultigridSpec | HSMACSpec, Field(discriminator="solver")]
+TurbulenceSpec = Annotated[Laminar | KEpsilon, Field(discriminator="model")]
+
+
+class FluidSpec(_Section):
+    """The liquid phase: grid, sides, water, properties and numerics (SPEC §3)."""
+
+    grid: GridSpec
+    sides: dict[Literal["-x", "+x", "-y", "+y", "-z", "+z"], SideKind] = Field(
+        default_factory=lambda: {"-x": "no-slip", "+x": "no-slip", "-y": "no-slip", "+y": "open",
+                                 "-z": "no-slip", "+z": "no-slip"},
+        description="side conditions; the top (+y) open to the atmosphere by default")
+    water: list[WaterRegion] = Field(default_factory=list, description="where the water starts")
+    obstacles: list[Obstacle] = Field(default_factory=list)
+    properties: Fluids = Field(default_factory=Fluids)
+    advection: AdvectionSpec = Field(default_factory=Upwind)
+    pressure: PressureSpec = Field(default_factory=MultigridSpec)
+    free_surface: THINCSpec = Field(default_factory=THINCSpec)
+    turbulence: TurbulenceSpec = Field(default_factory=KEpsilon)
+    cfl: float = Field(0.9, gt=0, le=1, description="largest Courant number summed over axes [-]")
+    vof_courant: float = Field(0.45, gt=0, le=0.5, description="largest per-axis Courant number of a VOF sub-step [-]")
+    max_dt: float = Field(0.01, gt=0, description="largest fluid time step [s]")
+    v_max: float = Field(50.0, gt=0, description="a fluid speed past this stops the run as diverged [m/s]")
+
+    @model_validator(mode="after")
+    def _sides(self):
+        full = {"-x": "no-slip", "+x": "no-slip", "-y": "no-slip", "+y": "open", "-z": "no-slip", "+z": "no-slip"}
+        full.update(self.sides)
+        self.sides = full
+        return self
+
+
+class Gauge(_Section):
+    """A water-level gauge: the water height [m] of the column of cells at
+    (x, z), written as ``gauge_NAME_m`` in timeseries.csv."""
+
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_\-]+$")
+    x: float
+    z: float | None = Field(None, description="3D only; default: the middle of the domain in z [m]")
+
+
+class DamBreak(_Section):
+    """Martin & Moyce (1952): a water column of width a and height H at the
+    left wall of a tank that starts at x = 0.  Sets the domain and the water of
+    the case; the surge front along the floor and the column height at the
+    left wall are written to timeseries.csv (``front_x_m``, ``column_height_m``)."""
+
+    column_width: float = Field(0.05715, gt=0, description="a, the column width [m]")
+    column_height: float = Field(0.1143, gt=0, description="the column height [m]")
+    tank_length: float = Field(0.5, gt=0, description="tank length from the left wall [m]")
+    tank_height: float = Field(0.25, gt=0, description="tank height [m]")
+    tank_depth: float = Field(0.0, ge=0, description="tank depth in z [m] (0: a 2D tank)")
+    gauges: list[Gauge] = Field(default_factory=list, description="water-level gauges, as the top-level gauges")

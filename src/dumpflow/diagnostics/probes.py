@@ -1,0 +1,113 @@
+"""Probes: what a run records at every output time and sums up at the end.
+
+A probe names its ``columns`` of timeseries.csv (units in the names),
+``sample``s them from the model and gives its entries of summary.json from
+the whole series (``summarise``).  The simulation only loops over probes, so
+a new measurement is a new probe, not an edit of the run loop.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .contacts import contact_stats
+from .free_surface import column_level, front_position
+
+
+class Probe:
+    columns: list[str] = []
+
+    def sample(self, model) -> list:
+        raise NotImplementedError
+
+    def summarise(self, t: np.ndarray, values: np.ndarray, model) -> dict:
+        return {}
+
+
+class ParticleProbe(Probe):
+    """Kinetic energy, speed, contacts and losses of the mobile particles."""
+
+    columns = ["kinetic_energy_J", "max_speed_m_s", "n_contacts", "max_overlap_rel", "n_particles_lost"]
+
+    def sample(self, model):
+        p = model.particles
+        live = p.mobile & p.active
+        speed = float(np.sqrt((p.vel[live] ** 2).sum(axis=1)).max()) if live.any() else 0.0
+        nc, overlap, _ = contact_stats(p.arrays(), model.neighbors, model.wall_arrays)
+        return [p.kinetic_energy(), speed, int(nc), float(overlap), int(p.lost.sum())]
+
+    def summarise(self, t, values, model):
+        return {"kinetic_energy_J": float(values[-1, 0]), "max_overlap_rel": float(values[-1, 3])}
+
+
+class WaterProbe(Probe):
+    """Water volume and its conservation, the fastest flow, the fluid step."""
+
+    columns = ["water_volume_m3", "water_outflow_m3", "water_volume_rel_error", "fluid_max_speed_m_s",
+               "fluid_dt_s", "pressure_iterations"]
+
+    def sample(self, model):
+        v = model.water_volume()
+        return [v, model.water_outflow, model.water_volume_error(), model.max_speed(), model.dt,
+                model.last_solve[0]]
+
+    def summarise(self, t, values, model):
+        err = values[:, 2]
+        return {"water_volume_rel_error": float(np.abs(err).max()) if len(err) else None,
+                "water_volume_m3": float(values[-1, 0]), "water_outflow_m3": float(values[-1, 1]),
+                "fluid_max_speed_m_s": float(values[:, 3].max())}
+
+
+class GaugeProbe(Probe):
+    """Water level [m] at a gauge: the water height of the column at (x, z)."""
+
+    def __init__(self, name, x, z=None):
+        self.name, self.x, self.z = name, float(x), z
+        self.columns = [f"gauge_{name}_m"]
+
+    def sample(self, model):
+        return [column_level(model, self.x, self.z)]
+
+    def summarise(self, t, values, model):
+        i = int(np.argmax(values[:, 0]))
+        return {"gauges": {self.name: {"x_m": self.x, "max_level_m": float(values[i, 0]),
+                                       "t_of_max_s": float(t[i])}}}
+
+
+class DamBreakProbe(Probe):
+    """The surge front along the floor and the water height at the left wall
+    (Martin & Moyce 1952), in metres from the left wall; scale them with
+    Z = x / a, T = t sqrt(2 g / a) to compare with the experiment."""
+
+    columns = ["front_x_m", "column_height_m"]
+
+    def __init__(self, column_width, column_height):
+        self.a, self.h = float(column_width), float(column_height)
+
+    def sample(self, model):
+        x0 = float(model.grid.faces[0][0])
+        return [front_position(model) - x0, column_level(model, x0 + 1e-12, None)]
+
+    def summarise(self, t, values, model):
+        return {"column_width_m": self.a, "column_height_m": self.h,
+                "front_final_x_m": float(values[-1, 0])}
+
+
+def build_probes(case, model) -> list[Probe]:
+    probes: list[Probe] = []
+    if case.particles is not None:
+        probes.append(ParticleProbe())
+    if case.fluid is not None:
+        probes.append(WaterProbe())
+        if case.dam_break is not None:
+            probes.append(DamBreakProbe(case.dam_break.column_width, case.dam_break.column_height))
+        for g in case.all_gauges():
+            probes.append(GaugeProbe(g.name, g.x, g.z))
+    return probes
+
+
+def merge_summary(into: dict, extra: dict) -> None:
+    for k, v in extra.items():
+        if isinstance(v, dict) and isinstance(into.get(k), dict):
+            into[k].update(v)
+        else:
+            into[k] = v
