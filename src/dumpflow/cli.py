@@ -42,7 +42,7 @@ def _cmd_cases() -> int:
     for name, path in builtin_cases().items():
         data, _ = read_case_dict(str(path))
         mark = " (default)" if name == DEFAULT_CASE else ""
-        print(f"{name:<14}{data.get('description', '')}{mark}")
+        print(f"{name:<20} {data.get('description', '')}{mark}")
     return 0
 
 

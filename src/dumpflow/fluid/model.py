@@ -189,7 +189,7 @@ class FluidModel:
         active = np.array(gr.active)
         for d in range(3):
             if gr.active[d]:
-                predictor(self._scheme, d, s.vel, s.rho_face[d], s.alpha_face[d], s.mu_alpha, tuple(gr.width),
+                predictor(self._scheme, d, s.vel, s.rho_face[d], s.alpha_face[d], s.mu_alpha, s.rho, tuple(gr.width),
                           tuple(gr.dist), tuple(gr.area), gr.open_face[d], float(s.gravity[d]), s.source[d],
                           self._g, self._n, active, dt, s.ustar[d])
 

@@ -45,7 +45,7 @@ def _pick(d, I, J, K):
 
 
 @njit
-def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, areas, open_face, g_d,
+def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists, areas, open_face, g_d,
               source, g, n, active, dt, out):
     """u*_d on every open face of axis d (``mu_alpha`` = a nu_eff at cells [m^2/s], ghosts filled)."""
     nx, ny, nz = n
@@ -64,6 +64,7 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, are
                 fd = _pick(d, I, J, K)
                 lo = _ix(d, d, I, J, K, -1)        # the cell below the face along d
                 u_f = U[I, J, K]
+                rf = rho_face[I, J, K]
                 adv = 0.0
                 visc = 0.0
                 for e in range(3):
@@ -76,8 +77,8 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, are
                         dn2 = _ix(d, d, I, J, K, -2)
                         u_up, u_dn = U[up], U[dn]
                         # transport at the two cell centres bounding the control volume
-                        tp = 0.5 * (u_f + u_up)
-                        tm = 0.5 * (u_dn + u_f)
+                        tp = 0.5 * (u_f + u_up) * min(rho[I, J, K] / rf, 1.0)
+                        tm = 0.5 * (u_dn + u_f) * min(rho[lo] / rf, 1.0)
                         if tp > 0.0:
                             vp = face_value(params, u_dn, u_f, u_up)
                         else:
@@ -101,8 +102,11 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, are
                         hi_up = _ix(d, e, I, J, K, 1)                 # e-face above the high cell
                         lo_up = _ix(d, e, lo[0], lo[1], lo[2], 1)     # e-face above the low cell
                         w_lo, w_hi = wd[fd - 1], wd[fd]
-                        tp = (w_lo * Ue[lo_up] + w_hi * Ue[hi_up]) / (w_lo + w_hi)
-                        tm = (w_lo * Ue[lo] + w_hi * Ue[I, J, K]) / (w_lo + w_hi)
+                        lo_dn = _ix(d, e, lo[0], lo[1], lo[2], -1)
+                        r_p = 0.25 * (rho[I, J, K] + rho[lo] + rho[hi_up] + rho[lo_up])
+                        r_m = 0.25 * (rho[I, J, K] + rho[lo] + rho[dn] + rho[lo_dn])
+                        tp = (w_lo * Ue[lo_up] + w_hi * Ue[hi_up]) / (w_lo + w_hi) * min(r_p / rf, 1.0)
+                        tm = (w_lo * Ue[lo] + w_hi * Ue[I, J, K]) / (w_lo + w_hi) * min(r_m / rf, 1.0)
                         u_up, u_dn = U[up], U[dn]
                         if tp > 0.0:
                             vp = face_value(params, u_dn, u_f, u_up)
@@ -115,11 +119,10 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, widths, dists, are
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / we
                         # shear stress on the two edges bounding the control volume along e
                         mu_p = 0.25 * (mu_alpha[I, J, K] + mu_alpha[lo] + mu_alpha[hi_up] + mu_alpha[lo_up])
-                        lo_dn = _ix(d, e, lo[0], lo[1], lo[2], -1)
                         mu_m = 0.25 * (mu_alpha[I, J, K] + mu_alpha[lo] + mu_alpha[dn] + mu_alpha[lo_dn])
                         de = dists[e]
                         tau_p = mu_p * ((u_up - u_f) / de[fe + 1] + (Ue[hi_up] - Ue[lo_up]) / dd[fd])
                         tau_m = mu_m * ((u_f - u_dn) / de[fe] + (Ue[I, J, K] - Ue[lo]) / dd[fd])
                         visc += (tau_p - tau_m) / we
-                ra = rho_face[I, J, K] * alpha_face[I, J, K]
+                ra = rf * alpha_face[I, J, K]
                 out[I, J, K] = u_f + dt * (-adv + visc / alpha_face[I, J, K] + g_d + source[I, J, K] / ra)
