@@ -5,6 +5,9 @@
 * front: along the bottom row of cells, from the left wall, the first place
   where F falls through 1/2, interpolated linearly between cell centres (as
   ``../shared/peers/dambreak_front.py`` does for interFoam) [m].
+* leading edge: the same crossing scanned from the far end, so the farthest
+  water on the floor; it differs from the front when the thin tip of the
+  surge breaks into pieces (a film of one or two cells does) [m].
 """
 from __future__ import annotations
 
@@ -45,3 +48,20 @@ def front_position(model, z=None) -> float:
         if F[i] < 0.5:
             return float(xc[i - 1] + (F[i - 1] - 0.5) / (F[i - 1] - F[i]) * (xc[i] - xc[i - 1]))
     return float(gr.faces[0][-1])
+
+
+def leading_edge(model, z=None) -> float:
+    """x [m] of the farthest place on the floor where F falls through 1/2."""
+    gr = model.grid
+    _, k = _column_index(gr, gr.faces[0][0], z)
+    F = model.water_fraction()[:, 0, k]
+    xc = gr.centres[0]
+    wet = np.flatnonzero((F >= 0.5) & ~gr.solid[:, 0, k])
+    if len(wet) == 0:
+        return float(gr.faces[0][0])
+    i = int(wet[-1])
+    if i == len(F) - 1:
+        return float(gr.faces[0][-1])
+    if gr.solid[i + 1, 0, k]:
+        return float(gr.faces[0][i + 1])
+    return float(xc[i] + (F[i] - 0.5) / (F[i] - F[i + 1]) * (xc[i + 1] - xc[i]))

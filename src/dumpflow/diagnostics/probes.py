@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .contacts import contact_stats
-from .free_surface import column_level, front_position
+from .free_surface import column_level, front_position, leading_edge
 
 
 class Probe:
@@ -78,14 +78,14 @@ class DamBreakProbe(Probe):
     (Martin & Moyce 1952), in metres from the left wall; scale them with
     Z = x / a, T = t sqrt(2 g / a) to compare with the experiment."""
 
-    columns = ["front_x_m", "column_height_m"]
+    columns = ["front_x_m", "front_leading_x_m", "column_height_m"]
 
     def __init__(self, column_width, column_height):
         self.a, self.h = float(column_width), float(column_height)
 
     def sample(self, model):
         x0 = float(model.grid.faces[0][0])
-        return [front_position(model) - x0, column_level(model, x0 + 1e-12, None)]
+        return [front_position(model) - x0, leading_edge(model) - x0, column_level(model, x0 + 1e-12, None)]
 
     def summarise(self, t, values, model):
         return {"column_width_m": self.a, "column_height_m": self.h,

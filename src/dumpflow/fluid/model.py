@@ -174,7 +174,7 @@ class FluidModel:
     def _viscosity(self):
         s, gr = self.state, self.grid
         self.turbulence.eddy_viscosity(s, gr, s.mu_t)
-        np.multiply((s.mu + s.mu_t) / s.rho, s.alpha, out=s.mu_alpha)     # a nu_eff [m^2/s]
+        np.multiply(s.mu + s.mu_t, s.alpha, out=s.mu_alpha)      # a mu_eff [Pa s]
         fill_scalar_ghosts(s.mu_alpha, self._g, self._n)
         self.turbulence.wall_viscosity(s, gr, s.mu_alpha)
 

@@ -3,8 +3,8 @@
 Divided by rho a (a = void_fraction) and with continuity (eq. 6) the
 volume-averaged momentum equation reads
 
-    Du/Dt = -grad(p)/rho + g + div[a nu_eff (grad u + grad u^T)] / a + S / (rho a),
-    nu_eff = (mu + mu_t) / rho
+    Du/Dt = -grad(p)/rho + g + div[a mu_eff (grad u + grad u^T)] / (rho a) + S / (rho a),
+    mu_eff = mu + mu_t
 
 where S is the force density the particles exert on the fluid [N/m^3]
 (-F_D of eq. 7, zero without coupling).  The predictor advances all but the
@@ -12,15 +12,15 @@ pressure term explicitly (Euler, as the paper):
 
     u*_f = u_f + dt [ -(u.grad)u + viscous/a_f + g + S_f/(rho_f a_f) ]
 
-The viscous term is written with the kinematic viscosity of each cell rather
-than div(mu grad u)/rho_f: next to the surface a face of air density sits
-beside cells of water viscosity (with mu_t ~ 1 Pa s under k-epsilon), and
-mu_water/rho_air made the explicit viscous step unstable (measured: still
-water blew up in 10 steps).  Per cell nu_eff is bounded by the viscous step
-limit; the price is that the momentum the viscous stress exchanges across
-the surface is weighted by each side's own density, a minor term here.
+Next to the surface a face of air density sits beside cells of water
+viscosity (mu_t ~ 1 Pa s under k-epsilon), and mu_water/rho_air made the
+explicit viscous step unstable (still water blew up in 10 steps); a
+kinematic form nu_cell instead let the air pull the water surface with
+rho_w nu_air, 400 x the physical stress, and slowed the dam-break front by
+~10 %.  So: shear stresses with the harmonic-mean edge viscosity (the stress
+of layers in series), normal stresses with mu_cell / max(rho_f, rho_cell).
 
-and the projection adds the pressure.  The advection term uses the scheme
+The advection term uses the scheme
 of ``advection.py`` on the face's own control volume; the viscous term is the
 divergence of the full stress with the viscosity at cells (normal stress) and
 averaged over the four cells around an edge (shear stress).  Side walls act
@@ -40,6 +40,20 @@ def _ix(d, e, I, J, K, s):
 
 
 @njit
+def edge_viscosity(m1, m2, m3, m4, at_wall):
+    """Viscosity on an edge from its four cells [Pa s]: the harmonic mean,
+    which keeps the shear stress continuous across the water-air surface
+    (layers in series: the stress air exerts on water is set by mu_air, not
+    by the mean of the two), and the arithmetic mean on a wall edge, where
+    two of the cells are ghosts that carry the wall-function viscosity."""
+    if at_wall:
+        return 0.25 * (m1 + m2 + m3 + m4)
+    if m1 <= 0.0 or m2 <= 0.0 or m3 <= 0.0 or m4 <= 0.0:
+        return 0.0
+    return 4.0 / (1.0 / m1 + 1.0 / m2 + 1.0 / m3 + 1.0 / m4)
+
+
+@njit
 def _pick(d, I, J, K):
     return I if d == 0 else (J if d == 1 else K)
 
@@ -47,7 +61,7 @@ def _pick(d, I, J, K):
 @njit
 def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists, areas, open_face, g_d,
               source, g, n, active, dt, out):
-    """u*_d on every open face of axis d (``mu_alpha`` = a nu_eff at cells [m^2/s], ghosts filled)."""
+    """u*_d on every open face of axis d (``mu_alpha`` = a (mu + mu_t) at cells [Pa s], ghosts filled)."""
     nx, ny, nz = n
     gx, gy, gz = g
     U = vel[d]
@@ -88,8 +102,11 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists
                         else:
                             vm = face_value(params, u_up, u_f, u_dn)
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / dd[fd]
-                        tau_hi = 2.0 * mu_alpha[I, J, K] * (u_up - u_f) / wd[fd]
-                        tau_lo = 2.0 * mu_alpha[lo] * (u_f - u_dn) / wd[fd - 1]
+                        # normal stress at the two cell centres, per unit mass of the face's volume:
+                        # mu / max(rho_f, rho_cell) keeps a water cell from driving an air face at
+                        # mu_water / rho_air (explicitly unstable)
+                        tau_hi = 2.0 * mu_alpha[I, J, K] / max(rf, rho[I, J, K]) * (u_up - u_f) / wd[fd]
+                        tau_lo = 2.0 * mu_alpha[lo] / max(rf, rho[lo]) * (u_f - u_dn) / wd[fd - 1]
                         visc += (tau_hi - tau_lo) / dd[fd]
                     else:
                         Ue = vel[e]
@@ -118,11 +135,13 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists
                             vm = face_value(params, u_up, u_f, u_dn)
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / we
                         # shear stress on the two edges bounding the control volume along e
-                        mu_p = 0.25 * (mu_alpha[I, J, K] + mu_alpha[lo] + mu_alpha[hi_up] + mu_alpha[lo_up])
-                        mu_m = 0.25 * (mu_alpha[I, J, K] + mu_alpha[lo] + mu_alpha[dn] + mu_alpha[lo_dn])
+                        mu_p = edge_viscosity(mu_alpha[I, J, K], mu_alpha[lo], mu_alpha[hi_up], mu_alpha[lo_up],
+                                              fe + 1 == g[e] + n[e])
+                        mu_m = edge_viscosity(mu_alpha[I, J, K], mu_alpha[lo], mu_alpha[dn], mu_alpha[lo_dn],
+                                              fe == g[e])
                         de = dists[e]
                         tau_p = mu_p * ((u_up - u_f) / de[fe + 1] + (Ue[hi_up] - Ue[lo_up]) / dd[fd])
                         tau_m = mu_m * ((u_f - u_dn) / de[fe] + (Ue[I, J, K] - Ue[lo]) / dd[fd])
-                        visc += (tau_p - tau_m) / we
+                        visc += (tau_p - tau_m) / (we * rf)
                 ra = rf * alpha_face[I, J, K]
                 out[I, J, K] = u_f + dt * (-adv + visc / alpha_face[I, J, K] + g_d + source[I, J, K] / ra)

@@ -126,7 +126,7 @@ def log_law_wall(k, nu, y_p, C_mu):
 
 @njit
 def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu):
-    """Ghost viscosities across no-slip sides so that the wall-edge average is a nu_wall [m^2/s]."""
+    """Ghost viscosities across no-slip sides so that the wall-edge average is rho nu_wall a [Pa s]."""
     widths = (w0, w1, w2)
     for d in range(3):
         if g[d] == 0:
@@ -149,7 +149,7 @@ def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu)
                         P, Gh = (a, b, c), (a, b, gh)
                     nu = mu[P] / rho[P]
                     _, _, nu_w = log_law_wall(k[P], nu, 0.5 * widths[d][c], C_mu)
-                    mw = nu_w * alpha[P]
+                    mw = rho[P] * nu_w * alpha[P]
                     mu_alpha[Gh] = max(2.0 * mw - mu_alpha[P], 0.0)
 
 
