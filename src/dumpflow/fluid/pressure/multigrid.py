@@ -9,8 +9,8 @@ the over-correction that piecewise-constant aggregation needs to match the
 re-discretised operator on a uniform grid (Braess 1995); the Galerkin form
 keeps the 1000x density jumps at the free surface inside the coarse
 coefficients, where re-discretisation would smear them.  Smoothing is
-``smoothing`` forward Gauss-Seidel sweeps before and as many backward sweeps
-after the coarse correction, so the V-cycle is a symmetric preconditioner and CG applies
+``smoothing`` red-black Gauss-Seidel sweeps before and as many in the
+reverse colour order after the coarse correction, so the V-cycle is a symmetric preconditioner and CG applies
 (Tatebe 1993).  All levels live in flat buffers so that a whole solve is one
 compiled call; the couplings are stored per cell and direction (west, east,
 south, north, back, front), so that every kernel is one flat loop over the
@@ -26,6 +26,7 @@ import numpy as np
 from ..._numba import njit
 
 COARSEST_CELLS = 16
+U = np.uint64
 
 
 @njit
@@ -34,27 +35,65 @@ def _apply(l, x, out, diag, C, co, sh):
 
     No bounds tests: a coupling through a side of the grid is zero and every
     level sits inside margins of zeros (``Hierarchy``), so a neighbour index
-    past a side reads a finite number that is multiplied by 0."""
+    past a side reads a finite number that is multiplied by 0.  Indices are
+    unsigned so that Numba emits no negative-index wraparound, which kept
+    these loops from vectorising (6.7x slower, measured)."""
     ny, nz = sh[l, 1], sh[l, 2]
-    sx = ny * nz
+    sx = U(ny * nz)
+    one = U(1)
+    snz = U(nz)
     cw, ce, cs, cn, cb, cf = C[0], C[1], C[2], C[3], C[4], C[5]
-    for P in range(co[l], co[l + 1]):
-        out[P] = (diag[P] * x[P] - cw[P] * x[P - sx] - ce[P] * x[P + sx] - cs[P] * x[P - nz]
-                  - cn[P] * x[P + nz] - cb[P] * x[P - 1] - cf[P] * x[P + 1])
+    lo, n = co[l], co[l + 1] - co[l]
+    if nz == 1:                    # 2D: the z couplings are zero, skip them
+        for q in range(n):
+            P = U(lo + q)
+            out[P] = (diag[P] * x[P] - cw[P] * x[P - sx] - ce[P] * x[P + sx] - cs[P] * x[P - one]
+                      - cn[P] * x[P + one])
+        return
+    for q in range(n):
+        P = U(lo + q)
+        out[P] = (diag[P] * x[P] - cw[P] * x[P - sx] - ce[P] * x[P + sx] - cs[P] * x[P - snz]
+                  - cn[P] * x[P + snz] - cb[P] * x[P - one] - cf[P] * x[P + one])
+
+
+@njit
+def _gs_colour(l, x, b, idiag, C, co, sh, colour):
+    """Gauss-Seidel on the cells of one colour, (i + j + k) % 2 == colour: no
+    cell of a colour depends on another of the same colour, so the sweep
+    has no loop-carried dependency (lexicographic Gauss-Seidel waited on the
+    previous cell's result: 2x slower here).  Unsigned indices as in _apply."""
+    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
+    sx = U(ny * nz)
+    one = U(1)
+    snz = U(nz)
+    cw, ce, cs, cn, cb, cf = C[0], C[1], C[2], C[3], C[4], C[5]
+    if nz == 1:
+        for i in range(nx):
+            base = co[l] + i * ny
+            j0 = (i + colour) % 2
+            for q in range((ny - j0 + 1) // 2):
+                P = U(base + j0 + 2 * q)
+                x[P] = (b[P] + cw[P] * x[P - sx] + ce[P] * x[P + sx] + cs[P] * x[P - one]
+                        + cn[P] * x[P + one]) * idiag[P]
+        return
+    for i in range(nx):
+        for j in range(ny):
+            base = co[l] + (i * ny + j) * nz
+            k0 = (i + j + colour) % 2
+            for q in range((nz - k0 + 1) // 2):
+                P = U(base + k0 + 2 * q)
+                x[P] = (b[P] + cw[P] * x[P - sx] + ce[P] * x[P + sx] + cs[P] * x[P - snz] + cn[P] * x[P + snz]
+                        + cb[P] * x[P - one] + cf[P] * x[P + one]) * idiag[P]
 
 
 @njit
 def _gs(l, x, b, idiag, C, co, sh, forward):
-    """One lexicographic Gauss-Seidel sweep, forward or backward (``idiag`` =
-    1/diag, 0 for a cell outside the system, which therefore stays 0)."""
-    ny, nz = sh[l, 1], sh[l, 2]
-    sx = ny * nz
-    cw, ce, cs, cn, cb, cf = C[0], C[1], C[2], C[3], C[4], C[5]
-    n = co[l + 1] - co[l]
-    for q in range(n):
-        P = co[l] + q if forward else co[l + 1] - 1 - q
-        x[P] = (b[P] + cw[P] * x[P - sx] + ce[P] * x[P + sx] + cs[P] * x[P - nz] + cn[P] * x[P + nz]
-                + cb[P] * x[P - 1] + cf[P] * x[P + 1]) * idiag[P]
+    """One red-black Gauss-Seidel sweep: red then black (forward) or black
+    then red (backward), so that pre- and post-smoothing are adjoint and the
+    V-cycle stays a symmetric preconditioner for CG."""
+    first = 0 if forward else 1
+    _gs_colour(l, x, b, idiag, C, co, sh, first)
+    _gs_colour(l, x, b, idiag, C, co, sh, 1 - first)
 
 
 @njit
@@ -96,36 +135,28 @@ def _coarsen(l, diag, C, co, sh, ratio, scale):
 
 
 @njit
-def _restrict(l, b, r, co, sh, ratio):
-    """b[l+1] = aggregate sums of the residual b[l] - r[l]."""
-    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-    Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
+def _restrict(l, b, r, co, agg):
+    """b[l+1] = aggregate sums of the residual b[l] - r[l] (``agg``: the coarse cell of each fine cell)."""
     for P in range(co[l + 1], co[l + 2]):
         b[P] = 0.0
-    for i in range(nx):
-        for j in range(ny):
-            P = co[l] + (i * ny + j) * nz
-            Pc = co[l + 1] + ((i // ratio[l, 0]) * Ny + j // ratio[l, 1]) * Nz
-            for k in range(nz):
-                b[Pc + k // ratio[l, 2]] += b[P + k] - r[P + k]
+    lo, n = co[l], co[l + 1] - co[l]
+    for q in range(n):
+        P = U(lo + q)
+        b[agg[P]] += b[P] - r[P]
 
 
 @njit
-def _prolong_add(l, x, idiag, co, sh, ratio):
+def _prolong_add(l, x, idiag, co, agg):
     """x[l] += the coarse correction x[l+1], constant over each aggregate."""
-    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-    Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
-    for i in range(nx):
-        for j in range(ny):
-            P = co[l] + (i * ny + j) * nz
-            Pc = co[l + 1] + ((i // ratio[l, 0]) * Ny + j // ratio[l, 1]) * Nz
-            for k in range(nz):
-                if idiag[P + k] != 0.0:
-                    x[P + k] += x[Pc + k // ratio[l, 2]]
+    lo, n = co[l], co[l + 1] - co[l]
+    for q in range(n):
+        P = U(lo + q)
+        if idiag[P] != 0.0:
+            x[P] += x[agg[P]]
 
 
 @njit
-def _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth):
+def _vcycle(b, x, r, diag, idiag, C, co, sh, agg, nlev, coarse_sweeps, nsmooth):
     """x[0] = M^-1 b[0] by one V-cycle from zero (x, r: work over all levels).
 
     Written as two loops over the levels, not as a recursion: a recursive
@@ -136,7 +167,7 @@ def _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth
         for _ in range(nsmooth):
             _gs(l, x, b, idiag, C, co, sh, True)
         _apply(l, x, r, diag, C, co, sh)
-        _restrict(l, b, r, co, sh, ratio)
+        _restrict(l, b, r, co, agg)
     L = nlev - 1
     for P in range(co[L], co[L + 1]):
         x[P] = 0.0
@@ -144,13 +175,13 @@ def _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth
         _gs(L, x, b, idiag, C, co, sh, True)
         _gs(L, x, b, idiag, C, co, sh, False)
     for l in range(nlev - 2, -1, -1):
-        _prolong_add(l, x, idiag, co, sh, ratio)
+        _prolong_add(l, x, idiag, co, agg)
         for _ in range(nsmooth):
             _gs(l, x, b, idiag, C, co, sh, False)
 
 
 @njit
-def _pcg(rhs, p, vol_dt, tol, max_iter, singular, diag, idiag, C, co, sh, ratio, nlev,
+def _pcg(rhs, p, vol_dt, tol, max_iter, singular, diag, idiag, C, co, sh, ratio, agg, nlev,
          coarse_sweeps, nsmooth, scale, b, x, r, res, q, d, pf):
     """Solve A p = rhs on level 0 (p holds the first guess).  Returns
     (iterations, final max |r| dt / V).  Work vectors span all levels and margins."""
@@ -181,7 +212,7 @@ def _pcg(rhs, p, vol_dt, tol, max_iter, singular, diag, idiag, C, co, sh, ratio,
     if err > tol:
         for P in range(o, o + n0):
             b[P] = res[P]
-        _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth)
+        _vcycle(b, x, r, diag, idiag, C, co, sh, agg, nlev, coarse_sweeps, nsmooth)
         rz = 0.0
         for P in range(o, o + n0):
             d[P] = x[P]
@@ -204,7 +235,7 @@ def _pcg(rhs, p, vol_dt, tol, max_iter, singular, diag, idiag, C, co, sh, ratio,
                 break
             for P in range(o, o + n0):
                 b[P] = res[P]
-            _vcycle(b, x, r, diag, idiag, C, co, sh, ratio, nlev, coarse_sweeps, nsmooth)
+            _vcycle(b, x, r, diag, idiag, C, co, sh, agg, nlev, coarse_sweeps, nsmooth)
             rz_new = 0.0
             for P in range(o, o + n0):
                 rz_new += res[P] * x[P]
@@ -252,6 +283,13 @@ class Hierarchy:
         self.idiag = np.zeros(tot)
         self.C = np.zeros((6, tot))
         self.work = [np.zeros(tot) for _ in range(7)]
+        # the coarse cell of every fine cell, level by level (unsigned: see _apply)
+        self.agg = np.zeros(tot, np.uint64)
+        for l in range(self.nlev - 1):
+            s, S, r = self.sh[l], self.sh[l + 1], self.ratio[l]
+            i, j, k = np.meshgrid(np.arange(s[0]), np.arange(s[1]), np.arange(s[2]), indexing="ij")
+            Pc = self.co[l + 1] + ((i // r[0]) * S[1] + j // r[1]) * S[2] + k // r[2]
+            self.agg[self.co[l]:self.co[l + 1]] = Pc.ravel()
 
     def load(self, coef, diag):
         """Level 0 from the compact face couplings of ``operator.PressureProblem``."""
@@ -295,6 +333,6 @@ class MultigridPCG:
         p = problem.p.reshape(-1)
         rhs = problem.rhs.reshape(-1).copy()
         it, err = _pcg(rhs, p, self._vol_dt, self.tolerance, self.max_iterations, singular,
-                       h.diag, h.idiag, h.C, h.co, h.sh, h.ratio, h.nlev,
+                       h.diag, h.idiag, h.C, h.co, h.sh, h.ratio, h.agg, h.nlev,
                        self.coarse_sweeps, self.smoothing, self.coarse_scale, *h.work)
         return int(it), float(err)
