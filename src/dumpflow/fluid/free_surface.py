@@ -35,6 +35,7 @@ import numpy as np
 
 from .._numba import njit
 
+U = np.uint64
 F_EPS = 1e-8     # a cell this close to empty or full is advected as uniform
 BETA_MIN = 1e-2  # below this steepness the profile is flat: uniform flux (and no round-off in xi_c)
 
@@ -86,15 +87,16 @@ def thinc_flux_fraction(F, f_lo, f_hi, c, beta, downstream_high):
 
 @njit
 def vof_sweep(F, indicator, vel, d, open_face, area, width, volume, fluid, g, n, dt, beta, flux):
-    """One directional sweep of the water fraction along axis d (in place)."""
+    """One directional sweep of the water fraction along axis d (in place).
+    Indices are unsigned (the ghost layers keep them >= 0): no wraparound code."""
     nx, ny, nz = n
     gx, gy, gz = g
-    di, dj, dk = int(d == 0), int(d == 1), int(d == 2)
-    ni, nj, nk = nx + di, ny + dj, nz + dk
+    di, dj, dk = U(d == 0), U(d == 1), U(d == 2)
+    ni, nj, nk = nx + (d == 0), ny + (d == 1), nz + (d == 2)
     for i in range(ni):
         for j in range(nj):
             for k in range(nk):
-                I, J, K = i + gx, j + gy, k + gz
+                I, J, K = U(i + gx), U(j + gy), U(k + gz)
                 un = vel[I, J, K]
                 if open_face[I, J, K] <= 0.0 or un == 0.0:
                     flux[I, J, K] = 0.0
@@ -119,7 +121,7 @@ def vof_sweep(F, indicator, vel, d, open_face, area, width, volume, fluid, g, n,
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
-                I, J, K = i + gx, j + gy, k + gz
+                I, J, K = U(i + gx), U(j + gy), U(k + gz)
                 if not fluid[I, J, K]:
                     continue
                 V = volume[I, J, K]

@@ -97,38 +97,35 @@ def _gs(l, x, b, idiag, C, co, sh, forward):
 
 
 @njit
-def _coarsen(l, diag, C, co, sh, ratio, scale):
-    """Level l+1 operator = scale x P^T A_l P (aggregates of ratio[d] cells along d).
+def _coarsen(l, diag, C, co, sh, agg, scale):
+    """Level l+1 operator = scale x P^T A_l P over the aggregates ``agg``.
 
     A fine coupling inside an aggregate cancels from the coarse diagonal (it
     is met from both of its cells); one across aggregates adds to the coarse
-    coupling in the same direction."""
-    nx, ny, nz = sh[l, 0], sh[l, 1], sh[l, 2]
-    Ny, Nz = sh[l + 1, 1], sh[l + 1, 2]
-    rx, ry, rz = ratio[l, 0], ratio[l, 1], ratio[l, 2]
+    coupling in the same direction.  A coupling through a side is zero, so
+    which branch it takes does not matter."""
+    ny, nz = sh[l, 1], sh[l, 2]
+    stride = (U(ny * nz), U(ny * nz), U(nz), U(nz), U(1), U(1))
     for P in range(co[l + 1], co[l + 2]):
         diag[P] = 0.0
         for c in range(6):
-            C[c][P] = 0.0
-    for i in range(nx):
-        I = i // rx
-        wi, ei = (i - 1) // rx == I and i > 0, (i + 1) // rx == I
-        for j in range(ny):
-            J = j // ry
-            sj, nj = (j - 1) // ry == J and j > 0, (j + 1) // ry == J
-            for k in range(nz):
-                K = k // rz
-                bk, fk = (k - 1) // rz == K and k > 0, (k + 1) // rz == K
-                P = co[l] + (i * ny + j) * nz + k
-                Pc = co[l + 1] + (I * Ny + J) * Nz + K
-                dg = diag[P]
-                for c, inside in ((0, wi), (1, ei), (2, sj), (3, nj), (4, bk), (5, fk)):
-                    v = C[c][P]
-                    if inside:
-                        dg -= v
-                    else:
-                        C[c][Pc] += scale * v
-                diag[Pc] += scale * dg
+            C[c, P] = 0.0
+    lo, n = co[l], co[l + 1] - co[l]
+    ndir = 4 if nz == 1 else 6
+    for q in range(n):
+        P = U(lo + q)
+        Pc = agg[P]
+        dg = diag[P]
+        for c in range(ndir):
+            v = C[c, P]
+            if v == 0.0:
+                continue
+            N = P - stride[c] if c % 2 == 0 else P + stride[c]
+            if agg[N] == Pc:
+                dg -= v
+            else:
+                C[c, Pc] += scale * v
+        diag[Pc] += scale * dg
     for P in range(co[l + 1], co[l + 2]):
         if diag[P] < 1e-300:   # round-off in an aggregate of solid cells
             diag[P] = 0.0
@@ -188,7 +185,7 @@ def _pcg(rhs, p, vol_dt, tol, max_iter, singular, diag, idiag, C, co, sh, ratio,
     n0 = co[1] - co[0]
     o = co[0]
     for l in range(nlev - 1):
-        _coarsen(l, diag, C, co, sh, ratio, scale)
+        _coarsen(l, diag, C, co, sh, agg, scale)
     for P in range(diag.size):
         idiag[P] = 1.0 / diag[P] if diag[P] > 0.0 else 0.0
     if singular:
