@@ -98,3 +98,12 @@ def test_dam_break_column_that_does_not_fit(tmp_path):
     code, _, err = run_cli(["check", "dam-break", "--set", "dam_break.column_width=0.6", "--set",
                             "dam_break.tank_length=0.5"])
     assert code == 2 and "dam_break.column_width" in err and "outside the tank" in err
+
+
+@pytest.mark.parametrize("name", ["still-water", "sloshing", "dam-break", "dam-break-obstacle"])
+def test_every_fluid_case_runs_at_smoke_size(name, tmp_path):
+    import dumpflow
+    s = dumpflow.run(name, out=tmp_path, overrides=["time.end=0.02", "time.output_interval=0.01"])
+    assert s["status"] == "completed" and s["fluid_steps"] > 0
+    assert abs(s["water_volume_rel_error"]) < 1e-8
+    assert (tmp_path / "timeseries.csv").exists() and (tmp_path / "case.toml").exists()

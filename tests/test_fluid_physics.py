@@ -124,3 +124,35 @@ def test_homogeneous_turbulence_decays_as_k_epsilon_says():
     assert np.allclose(k, k.mean(), rtol=1e-9)                         # stays homogeneous
     assert k.mean() == pytest.approx(exact, rel=0.02)                  # first-order implicit decay
     assert k.mean() < 0.5 * k0                                        # and it did decay
+
+
+def test_log_law_wall_function_gives_the_log_law_stress():
+    """With k = u_tau^2 / sqrt(C_mu) and U_P on the log law at y_P, the wall
+    viscosity returns tau_w = rho u_tau^2 (Launder & Spalding 1974); in the
+    viscous sublayer it is the molecular viscosity."""
+    from dumpflow.fluid.turbulence import E_LOG, KAPPA, log_law_wall
+    nu, C_mu, y = 1e-6, 0.09, 2e-3
+    for u_tau in (0.01, 0.05, 0.2):
+        k = u_tau ** 2 / np.sqrt(C_mu)
+        ut, yp, nu_w = log_law_wall(k, nu, y, C_mu)
+        assert ut == pytest.approx(u_tau) and yp == pytest.approx(u_tau * y / nu)
+        U = u_tau / KAPPA * np.log(E_LOG * yp)
+        assert nu_w * U / y == pytest.approx(u_tau ** 2, rel=1e-12)
+    _, yp, nu_w = log_law_wall((1e-4) ** 2 / np.sqrt(C_mu), nu, y, C_mu)
+    assert yp < 11.06 and nu_w == nu
+
+
+def test_time_step_keeps_the_courant_limits():
+    """Every step obeys sum_d |u_d| dt / h_d <= cfl; every VOF sub-step |u_d| dt / h_d <= vof_courant."""
+    from dumpflow.fluid.timestep import max_courant_rate
+    m = build_fluid(_dam_break(2, cfl=0.8, vof_courant=0.4))
+    gr, s = m.grid, m.state
+    limited = set()
+    while m.time < 0.2:
+        rate_sum, rate_axis = max_courant_rate(*s.vel, *gr.width, m._g, m._n)
+        subs0 = m.vof_substeps
+        dt = m.step()
+        limited.add(m.dt_limited_by.split(" (")[0])
+        assert rate_sum * dt <= 0.8 * (1 + 1e-9)
+        assert rate_axis * dt / (m.vof_substeps - subs0) <= 0.4 * (1 + 1e-9)
+    assert "advective CFL" in limited          # the flow got fast enough to be limited by it
