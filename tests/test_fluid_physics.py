@@ -45,13 +45,18 @@ def test_sloshing_period_matches_linear_theory():
     assert np.abs(h[t > 2.4]).max() == pytest.approx(0.0034, rel=0.05)
 
 
-def test_closed_tank_keeps_its_water_through_a_collapse():
-    """A column collapses, hits the far wall and splashes in a closed box:
-    water volume to 1e-6 relative and 0 <= F <= 1 within 1e-6 the whole run."""
+COLUMN = [{"type": "box", "lower": [0, 0, 0], "upper": [0.1, 0.15, 1]}]
+TWO_COLUMNS = COLUMN + [{"type": "box", "lower": [0.3, 0, 0], "upper": [0.4, 0.15, 1]}]
+
+
+@pytest.mark.parametrize("water", [COLUMN, TWO_COLUMNS], ids=["collapse", "head-on collision"])
+def test_closed_tank_keeps_its_water_through_a_collapse(water):
+    """A column collapses, hits the far wall and splashes in a closed box (or
+    two columns run into each other and throw a jet up the middle): water
+    volume to 1e-6 relative and 0 <= F <= 1 within 1e-6 the whole run."""
     case = fluid_case(domain={"lower": [0, 0, 0], "upper": [0.4, 0.2, 0.0]},
                       fluid={"grid": {"cells": [60, 30, 1]}, "sides": {"+y": "no-slip"},
-                             "water": [{"type": "box", "lower": [0, 0, 0], "upper": [0.1, 0.15, 1]}],
-                             "turbulence": {"model": "laminar"}})
+                             "water": water, "turbulence": {"model": "k-epsilon"}})
     m = build_fluid(case)
     v0 = m.water_volume()
     worst = 0.0
@@ -65,6 +70,8 @@ def test_closed_tank_keeps_its_water_through_a_collapse():
     assert worst < 1e-6
     assert lo > -1e-6 and hi < 1 + 1e-6
     assert m.water_outflow == 0.0
+    if water is TWO_COLUMNS:
+        assert column_level(m, 0.2) > 0.0          # the masses met in the middle
 
 
 def _dam_break(dimension, **fluid):
