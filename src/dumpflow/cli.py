@@ -92,7 +92,8 @@ def _cmd_run(args) -> int:
         raise DumpflowError(f"--out {out}: exists and is not a folder")
     model = build_model(case)
     if case.particles is not None:
-        what = f"{model.particles.n_mobile} particles, DEM dt {model.dt:.3g} s"
+        dem = getattr(model, "dem", model)
+        what = f"{dem.particles.n_mobile} particles, DEM dt {dem.dt:.3g} s" + (", coupled to the fluid" if case.fluid else "")
     else:
         what = f"fluid grid {model.grid.describe()}"
     print(f"[dumpflow] {case.name}: {what}, t_end {case.time.end:g} s -> {out}", file=sys.stderr)

@@ -59,9 +59,19 @@ class Simulation:
         self.model.advance_to(t)
         self.step_wall_time += _time.perf_counter() - t0
 
+    @property
+    def dem(self):
+        """The DEM part of the model (the model itself when it is DEM only)."""
+        return getattr(self.model, "dem", self.model) if self.has_particles else None
+
+    @property
+    def fluid(self):
+        return getattr(self.model, "fluid", self.model) if self.has_fluid else None
+
     def settle(self) -> dict:
-        """Let the inserted particles come to rest, then open the release walls."""
-        s, m = self.case.settle, self.model
+        """Let the inserted particles come to rest (DEM only: before release the
+        beads sit in the hopper, above the water), then open the release walls."""
+        s, m = self.case.settle, self.dem
         chunk = max(1, int(round(0.01 / m.dt)))
         peak = m.particles.kinetic_energy()
         t0 = m.time
@@ -95,7 +105,7 @@ class Simulation:
         start = _time.perf_counter()
         t0 = _time.perf_counter()
         if self.has_particles:
-            m.step(0)                       # compiles the kernels, or loads them from the cache
+            self.dem.step(0)                # compiles the kernels, or loads them from the cache
         self.compile_time = _time.perf_counter() - t0
         old_term = signal.signal(signal.SIGTERM, _raise_interrupted) if _main_thread() else None
         try:
@@ -130,10 +140,11 @@ class Simulation:
         return self.summary()
 
     def _rate(self) -> str:
-        m, w = self.model, max(self.step_wall_time, 1e-9)
-        if self.has_particles:
-            return f"{m.particles.n_mobile * m.steps / w:.2e} particle-steps/s"
-        return f"dt {m.dt:.2e} s ({m.dt_limited_by}), {m.grid.n_cells * m.steps / w:.2e} cell-steps/s"
+        w = max(self.step_wall_time, 1e-9)
+        if self.has_fluid:
+            f = self.fluid
+            return f"dt {f.dt:.2e} s ({f.dt_limited_by}), {f.grid.n_cells * f.steps / w:.2e} cell-steps/s"
+        return f"{self.dem.particles.n_mobile * self.dem.steps / w:.2e} particle-steps/s"
 
     # -- outputs ---------------------------------------------------------------------------
     def summary(self) -> dict:
@@ -158,7 +169,7 @@ class Simulation:
         return s
 
     def _fluid_summary(self, s: dict) -> None:
-        m = self.model
+        m = self.fluid
         steps = max(m.steps, 1)
         cells = m.grid.n_cells
         s.update({
@@ -170,9 +181,16 @@ class Simulation:
             "phase_us_per_cell_step": {k: 1e6 * v / (cells * steps) for k, v in m.phase_time.items()},
             "water_volume_initial_m3": m.initial_water_volume,
         })
+        if self.has_particles:
+            c = self.model
+            s["phase_us_per_cell_step"].update({k: 1e6 * v / (cells * steps) for k, v in c.phase_time.items()})
+            s.update({"dem_substeps_per_fluid_step": c.dem_substeps / steps,
+                      "void_fraction_min": float(m.state.alpha[m.grid.interior()].min()),
+                      "cells_raised_to_alpha_min": int(c.alpha_raised),
+                      "wall_time_per_simulated_s": self.wall_time / max(m.time, 1e-12)})
 
     def _particle_summary(self, s: dict) -> None:
-        c, m, p = self.case, self.model, self.model.particles
+        c, m, p = self.case, self.dem, self.dem.particles
         mob = p.mobile
         steps = m.steps
         lim = m.time_step_limit
@@ -210,7 +228,7 @@ class Simulation:
         write_json(self.out / "summary.json", self.summary())
 
     def write_particles(self) -> None:
-        p = self.model.particles
+        p = self.dem.particles
         header = ["x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s", "diameter_m", "density_kg_m3",
                   "fixed", "lost"]
         rows = [[*map(float, p.pos[i]), *map(float, p.vel[i]), float(2 * p.radius[i]), float(p.density[i]),

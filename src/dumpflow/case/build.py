@@ -51,7 +51,7 @@ def grid_faces(case) -> list[np.ndarray]:
     """Face coordinates of the fluid grid along x, y, z [m]; ValueError naming
     the parameter for a grid that cannot be built."""
     g = case.fluid.grid
-    lo, hi = np.asarray(case.domain.lower, float), np.asarray(case.domain.upper, float)
+    lo, hi = case.fluid_box()
     flat = case.dimension == 2
     faces = []
     for d, a in enumerate("xyz"):
@@ -117,12 +117,19 @@ def build_fluid(case):
 
 
 def build_model(case: Case, particles: ParticleSet | None = None):
-    """The model of a case: DEM, fluid, or (later) both coupled."""
+    """The model of a case: DEM, fluid, or both coupled."""
     if case.particles is None:
         return build_fluid(case)
-    if case.fluid is not None:
-        raise DumpflowError("particles and fluid together need the coupling, which is not built yet "
-                            "(run the particles or the fluid alone)")
+    dem = build_dem(case, particles)
+    if case.fluid is None:
+        return dem
+    from ..coupling.coupler import CoupledModel
+    c = case.coupling
+    return CoupledModel(dem, build_fluid(case), drag=c.drag, slab_depth=c.slab_depth, alpha_min=c.alpha_min,
+                        min_cell_diameters=c.min_cell_diameters)
+
+
+def build_dem(case: Case, particles: ParticleSet | None = None) -> DEMModel:
     p = particles if particles is not None else build_particles(case)
     d = case.dem
     return DEMModel(p, case.walls, contact=d.contact, rolling=d.rolling, gravity=case.gravity,

@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ..coupling.drag import DiFelice, ErgunWenYu, SchillerNaumann
 from ..fluid.advection import TVD, Upwind
 from ..fluid.initial import WaterRegion
 from ..fluid.properties import Fluids
@@ -95,6 +96,7 @@ class THINCSpec(_Section):
 
 
 AdvectionSpec = Annotated[Upwind | TVD, Field(discriminator="scheme")]
+DragSpec = Annotated[ErgunWenYu | DiFelice | SchillerNaumann, Field(discriminator="law")]
 PressureSpec = Annotated[MultigridSpec | HSMACSpec, Field(discriminator="solver")]
 TurbulenceSpec = Annotated[Laminar | KEpsilon, Field(discriminator="model")]
 
@@ -102,6 +104,8 @@ TurbulenceSpec = Annotated[Laminar | KEpsilon, Field(discriminator="model")]
 class FluidSpec(_Section):
     """The liquid phase: grid, sides, water, properties and numerics (SPEC §3)."""
 
+    lower: Vec3 | None = Field(None, description="the fluid grid's lower corner [m]; default: the domain's")
+    upper: Vec3 | None = Field(None, description="the fluid grid's upper corner [m]; default: the domain's")
     grid: GridSpec
     sides: dict[Literal["-x", "+x", "-y", "+y", "-z", "+z"], SideKind] = Field(
         default_factory=lambda: {"-x": "no-slip", "+x": "no-slip", "-y": "no-slip", "+y": "open",
@@ -125,6 +129,16 @@ class FluidSpec(_Section):
         full.update(self.sides)
         self.sides = full
         return self
+
+
+class CouplingSpec(_Section):
+    """How the particles and the water act on each other (SPEC §2)."""
+
+    drag: DragSpec = Field(default_factory=ErgunWenYu)
+    slab_depth: float | None = Field(None, gt=0, description=(
+        "2D: depth of the particle layer the fluid force is spread over [m]; default: the particle diameter"))
+    alpha_min: float = Field(0.25, gt=0, lt=1, description="smallest void fraction the fluid accepts [-]")
+    min_cell_diameters: float = Field(1.5, gt=0, description="smallest fluid cell, in particle diameters [-]")
 
 
 class Gauge(_Section):

@@ -10,7 +10,7 @@ from pydantic import ValidationError
 from ..errors import DumpflowError
 from .schema import Case
 
-DEFAULT_CASE = "hopper-dem"  # the coupled hopper case replaces it when the fluid exists
+DEFAULT_CASE = "hopper"  # the paper's experiment (SPEC §4)
 BUILTIN_DIR = Path(__file__).resolve().parent.parent / "cases"
 
 

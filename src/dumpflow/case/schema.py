@@ -17,7 +17,7 @@ from ..particles.fixed import FixedParticleLine
 from ..particles.insertion import RandomFill
 from ..particles.tangential import ConstantRollingTorque, NoRollingResistance
 from ..particles.walls import Wall, check_box_order
-from .fluid_schema import DamBreak, FluidSpec, Gauge
+from .fluid_schema import CouplingSpec, DamBreak, FluidSpec, Gauge
 
 Vec3 = tuple[float, float, float]
 
@@ -100,6 +100,7 @@ class Case(_Section):
     domain: Domain | None = Field(None, description="required unless a scenario (dam_break) sets it")
     particles: Particles | None = None
     fluid: FluidSpec | None = None
+    coupling: CouplingSpec = Field(default_factory=CouplingSpec)
     gauges: list[Gauge] = Field(default_factory=list)
     dam_break: DamBreak | None = None
     fixed_particles: list[FixedParticleLine] = Field(default_factory=list)
@@ -161,9 +162,22 @@ class Case(_Section):
                              "remove fluid.water")
         self.fluid.water = [col]
 
-    def _check_fluid(self):
-        lo, hi = np.asarray(self.domain.lower), np.asarray(self.domain.upper)
+    def fluid_box(self):
+        """(lower, upper) of the fluid grid [m]."""
         f = self.fluid
+        lo = np.asarray(f.lower if f.lower is not None else self.domain.lower, float)
+        hi = np.asarray(f.upper if f.upper is not None else self.domain.upper, float)
+        return lo, hi
+
+    def _check_fluid(self):
+        lo, hi = self.fluid_box()
+        f = self.fluid
+        dlo, dhi = np.asarray(self.domain.lower), np.asarray(self.domain.upper)
+        if np.any(lo < dlo - 1e-12) or np.any(hi > dhi + 1e-12) or np.any(hi[:2] <= lo[:2]):
+            raise ValueError(f"fluid.lower/upper {tuple(lo)}..{tuple(hi)} m must be an increasing box inside "
+                             f"the domain {self.domain.lower}..{self.domain.upper} m")
+        if (hi[2] == lo[2]) != (self.dimension == 2):
+            raise ValueError("fluid.lower/upper: the z extent must be 0 in 2D and positive in 3D")
         for i, w in enumerate(f.water):
             try:
                 w.check(lo, hi)
@@ -180,7 +194,7 @@ class Case(_Section):
         faces = grid_faces(self)           # raises ValueError with the parameter named
         for g in self.all_gauges():
             if not faces[0][0] <= g.x <= faces[0][-1]:
-                raise ValueError(f"gauge {g.name}: x = {g.x} m is outside the domain {lo[0]}..{hi[0]} m")
+                raise ValueError(f"gauge {g.name}: x = {g.x} m is outside the domain of the fluid {lo[0]}..{hi[0]} m")
         if self.dimension == 2:
             if "open" in (f.sides["-z"], f.sides["+z"]):
                 raise ValueError("fluid.sides: a 2D case has no open z sides (its z axis is flat)")

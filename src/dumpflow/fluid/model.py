@@ -94,6 +94,7 @@ class FluidModel:
         self.steps = 0
         self.dt = 0.0
         self._dt_free = 0.0          # the last step before clipping to an output time
+        self.external_limits: dict = {}   # limits set by a coupled model, by name [s]
         self.dt_limited_by = ""
         self.last_solve = (0, 0.0)
         self.solve_iterations = 0
@@ -153,6 +154,7 @@ class FluidModel:
         if s.gravity_magnitude > 0:
             depth = max(water_depth(s.F, gr.width[1], self._g, self._n), self._h_min)
             limits["gravity wave"] = self.cfl * self._h_min_horizontal / math.sqrt(s.gravity_magnitude * depth)
+        limits.update(self.external_limits)
         if self._dt_free > 0:
             limits["growth"] = 1.2 * self._dt_free
         name = min(limits, key=limits.get)

@@ -1,0 +1,225 @@
+"""Between the grid and the particles: void fraction, interpolation, forces.
+
+Void fraction.  Each particle's solid measure is spread over the cells
+around its centre with cloud-in-cell (linear per axis) weights, the weights
+that also interpolate the fluid to it.  Why CIC and not the cell that holds
+the centre: with cells of 2-3 diameters a bead crossing a face would switch
+a cell's solid fraction by a whole bead at once (a 10-30 % jump in the
+paper's 2D tank), and the pressure equation sees that jump as a source
+d(a)/dt; CIC makes a(t) continuous and keeps it within [1 - packing, 1]
+as long as cells are at least ~1.5 d (``check_cell_size``).
+  3D: a = 1 - sum_p w V_p / V_cell.
+  2D (SPEC §2, Kawaguchi et al. 1995): areal e2 = 1 - sum_p w pi r^2 / A_cell,
+      then e3 = 1 - 2 / sqrt(pi sqrt 3) (1 - e2)^(3/2).
+The fluid sees a = 1 - F (1 - a_particles) (``coupler``): particles take the
+place of water, not of air, whose flow around falling beads is not modelled.
+
+Forces (SPEC §2, with the pressure-gradient force).  On particle p, with
+u_f, grad P and the water fraction F_p interpolated to it,
+
+    f_p = F_p [ K (u_f - u_p) - V_p grad P ],    K from the drag law,
+
+and the fluid receives -F_p K (u_f - u_p), spread back on the velocity faces
+with the interpolation weights, so what the particles gain the fluid loses
+to round-off.  The pressure-gradient force needs no reaction term: the fluid
+feels a grad P (SPEC eq. 7), the particles (1 - a) grad P.  Particles outside
+the grid (the hopper) or in air (F_p = 0) feel no water; air drag is neglected.
+In 2D the force density on the fluid is per slab of depth ``slab_depth``
+(one particle layer), the depth the Kawaguchi conversion assumes.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._numba import njit
+from .drag import drag_coefficient
+
+KAWAGUCHI = 2.0 / math.sqrt(math.pi * math.sqrt(3.0))
+
+
+@njit
+def axis_weights(coords, x):
+    """(i0, i1, w1) such that x ~ (1 - w1) coords[i0] + w1 coords[i1], clamped to the ends."""
+    n = len(coords)
+    if x <= coords[0]:
+        return 0, 0, 0.0
+    if x >= coords[n - 1]:
+        return n - 1, n - 1, 0.0
+    i = np.searchsorted(coords, x) - 1
+    if i < 0:
+        i = 0
+    w = (x - coords[i]) / (coords[i + 1] - coords[i])
+    return i, i + 1, w
+
+
+@njit
+def kawaguchi_void_fraction(e2):
+    """Volumetric void fraction of a 2D (one-layer) bed from the areal one, SPEC §2."""
+    s = max(1.0 - e2, 0.0)
+    return 1.0 - KAWAGUCHI * s ** 1.5
+
+
+@njit
+def void_fraction(pos, radius, active, cx, cy, cz, fx, fy, fz, area_xy, volume, flat, alpha_min, alpha):
+    """alpha (compact cells) from the particles; returns how many cells were raised to alpha_min."""
+    nx, ny, nz = alpha.shape
+    solid = np.zeros(alpha.shape)
+    for p in range(len(radius)):
+        if not active[p]:
+            continue
+        x, y, z = pos[p, 0], pos[p, 1], pos[p, 2]
+        if x < fx[0] or x > fx[-1] or y < fy[0] or y > fy[-1] or (not flat and (z < fz[0] or z > fz[-1])):
+            continue
+        r = radius[p]
+        m = math.pi * r * r if flat else 4.0 / 3.0 * math.pi * r ** 3
+        i0, i1, wx = axis_weights(cx, x)
+        j0, j1, wy = axis_weights(cy, y)
+        if flat:
+            k0, k1, wz = 0, 0, 0.0
+        else:
+            k0, k1, wz = axis_weights(cz, z)
+        for a, wa in ((i0, 1.0 - wx), (i1, wx)):
+            for b, wb in ((j0, 1.0 - wy), (j1, wy)):
+                for c, wc in ((k0, 1.0 - wz), (k1, wz)):
+                    solid[a, b, c] += m * wa * wb * wc
+    raised = 0
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                if flat:
+                    a = kawaguchi_void_fraction(1.0 - solid[i, j, k] / area_xy[i, j])
+                else:
+                    a = 1.0 - solid[i, j, k] / volume[i, j, k]
+                if a < alpha_min:
+                    a = alpha_min
+                    raised += 1
+                alpha[i, j, k] = a
+    return raised
+
+
+@njit
+def _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat):
+    """Padded indices and weights of the (up to 8) faces of axis d around a point,
+    closed faces dropped and the rest renormalised; total weight 0 if all are closed."""
+    gx, gy, gz = g
+    ax = fx if d == 0 else cx
+    ay = fy if d == 1 else cy
+    az = fz if d == 2 else cz
+    i0, i1, wx = axis_weights(ax, x)
+    j0, j1, wy = axis_weights(ay, y)
+    if flat:
+        k0, k1, wz = 0, 0, 0.0
+    else:
+        k0, k1, wz = axis_weights(az, z)
+    idx = np.zeros((8, 3), np.int64)
+    w = np.zeros(8)
+    q = 0
+    tot = 0.0
+    for a, wa in ((i0, 1.0 - wx), (i1, wx)):
+        for b, wb in ((j0, 1.0 - wy), (j1, wy)):
+            for c, wc in ((k0, 1.0 - wz), (k1, wz)):
+                I, J, K = a + gx, b + gy, c + gz
+                ww = wa * wb * wc * open_face[I, J, K]
+                idx[q, 0], idx[q, 1], idx[q, 2] = I, J, K
+                w[q] = ww
+                tot += ww
+                q += 1
+    if tot > 0.0:
+        for q in range(8):
+            w[q] /= tot
+    return idx, w, tot
+
+
+@njit
+def fluid_forces(law, pos, vel, volume_p, mass, radius, mobile, active, u0, u1, u2, gp0, gp1, gp2, o0, o1, o2,
+                 F, alpha, cx, cy, cz, fx, fy, fz, g, flat, face_vol0, face_vol1, face_vol2,
+                 rho_w, mu_w, tmask, force, s0, s1, s2):
+    """Fluid force on every mobile particle (into ``force``) and the drag reaction
+    on the faces (added to ``s_d`` [N/m^3]).  Returns (the total drag on the
+    particles [N], the largest drag relaxation rate of a particle K / m_p [1/s],
+    and of the fluid around it, K / (rho_w a V) [1/s])."""
+    vels = (u0, u1, u2)
+    grads = (gp0, gp1, gp2)
+    opens = (o0, o1, o2)
+    srcs = (s0, s1, s2)
+    fvols = (face_vol0, face_vol1, face_vol2)
+    gx, gy, gz = g
+    total = np.zeros(3)
+    rate_p = 0.0
+    rate_f = 0.0
+    for p in range(len(radius)):
+        force[p, 0] = 0.0
+        force[p, 1] = 0.0
+        force[p, 2] = 0.0
+        if not (mobile[p] and active[p]):
+            continue
+        x, y, z = pos[p, 0], pos[p, 1], pos[p, 2]
+        if x < fx[0] or x > fx[-1] or y < fy[0] or y > fy[-1] or (not flat and (z < fz[0] or z > fz[-1])):
+            continue
+        # water fraction and void fraction at the particle (cell-centred CIC)
+        i0, i1, wx = axis_weights(cx, x)
+        j0, j1, wy = axis_weights(cy, y)
+        if flat:
+            k0, k1, wz = 0, 0, 0.0
+        else:
+            k0, k1, wz = axis_weights(cz, z)
+        Fp = 0.0
+        ap = 0.0
+        for a, wa in ((i0, 1.0 - wx), (i1, wx)):
+            for b, wb in ((j0, 1.0 - wy), (j1, wy)):
+                for c, wc in ((k0, 1.0 - wz), (k1, wz)):
+                    Fp += wa * wb * wc * F[a + gx, b + gy, c + gz]
+                    ap += wa * wb * wc * alpha[a + gx, b + gy, c + gz]
+        Fp = min(max(Fp, 0.0), 1.0)
+        if Fp <= 0.0:
+            continue
+        # fluid velocity and pressure gradient at the particle (staggered CIC)
+        uf = np.zeros(3)
+        gp = np.zeros(3)
+        ndim = 2 if flat else 3
+        for d in range(ndim):
+            idx, w, tot = _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, opens[d], flat)
+            for q in range(8):
+                if w[q] > 0.0:
+                    uf[d] += w[q] * vels[d][idx[q, 0], idx[q, 1], idx[q, 2]]
+                    gp[d] += w[q] * grads[d][idx[q, 0], idx[q, 1], idx[q, 2]]
+        rel = 0.0
+        for d in range(3):
+            rel += (tmask[d] * (uf[d] - vel[p, d])) ** 2
+        rel = math.sqrt(rel)
+        K = drag_coefficient(law, ap, 2.0 * radius[p], volume_p[p], rel, mu_w, rho_w)
+        rate_p = max(rate_p, Fp * K / mass[p])
+        vc = face_vol0[i0 + gx, j0 + gy, k0 + gz]
+        rate_f = max(rate_f, Fp * K / (rho_w * max(ap, 1e-3) * vc))
+        for d in range(ndim):
+            fd = Fp * K * (uf[d] - vel[p, d])
+            force[p, d] = fd - Fp * volume_p[p] * gp[d]
+            total[d] += fd
+            # the reaction on the faces, with the same weights
+            idx, w, tot = _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, opens[d], flat)
+            for q in range(8):
+                if w[q] > 0.0:
+                    I, J, K3 = idx[q, 0], idx[q, 1], idx[q, 2]
+                    srcs[d][I, J, K3] -= fd * w[q] / fvols[d][I, J, K3]
+    return total, rate_p, rate_f
+
+
+@njit
+def pressure_gradient(p, d, pdist, open_face, g, n, out):
+    """dP/dx_d on the faces of axis d [Pa/m] (p = 0 beyond an open side; 0 on closed faces)."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    out[...] = 0.0
+    for i in range(nx + (d == 0)):
+        for j in range(ny + (d == 1)):
+            for k in range(nz + (d == 2)):
+                I, J, K = i + gx, j + gy, k + gz
+                if open_face[I, J, K] <= 0.0:
+                    continue
+                il, jl, kl = i - (d == 0), j - (d == 1), k - (d == 2)
+                ph = p[i, j, k] if (i < nx and j < ny and k < nz) else 0.0
+                pl = p[il, jl, kl] if (il >= 0 and jl >= 0 and kl >= 0) else 0.0
+                idx = I if d == 0 else (J if d == 1 else K)
+                out[I, J, K] = (ph - pl) / pdist[idx]
