@@ -52,3 +52,51 @@ def test_kawaguchi_conversion():
     assert kawaguchi_void_fraction(1.0) == 1.0
     hex2 = math.pi / (2 * math.sqrt(3))
     assert 1 - kawaguchi_void_fraction(1 - hex2) == pytest.approx(math.pi / (3 * math.sqrt(2)), rel=1e-3)
+
+
+def _coupled_box(n=30, seed=3):
+    """A 2D water tank with a loose cloud of beads moving through it."""
+    from dumpflow.case import build_model
+    from dumpflow.case.loading import validate_case
+    case = validate_case({
+        "name": "t", "dimension": 2, "domain": {"lower": [0, 0, 0], "upper": [0.2, 0.3, 0.0]},
+        "particles": {"count": n, "diameter": 0.005, "density": 2500.0,
+                      "insertion": {"type": "random", "lower": [0.05, 0.08, 0], "upper": [0.15, 0.16, 0], "seed": seed}},
+        "walls": [{"type": "box", "lower": [0, 0, 0], "upper": [0.2, 0.3, 0.0], "open": ["+y"]}],
+        "fluid": {"grid": {"cell_size": 0.01}, "water": [{"type": "level", "level": 0.2}],
+                  "turbulence": {"model": "laminar"}},
+        "time": {"end": 0.1}})
+    return case, build_model(case)
+
+
+def test_particles_gain_the_momentum_the_fluid_loses():
+    case, m = _coupled_box()
+    rng = np.random.default_rng(0)
+    p = m.particles
+    p.vel[p.mobile, :2] = rng.normal(0, 0.2, (p.n_mobile, 2))
+    m.advance_to(0.03)                                  # a moving fluid and moving beads
+    m.exchange()
+    fluid_gain = np.array([(m.fluid.state.source[d] * m.face_volume[d]).sum() for d in range(3)])
+    assert np.abs(m.drag_total).max() > 1e-4              # there is an exchange to balance
+    assert np.allclose(fluid_gain, -m.drag_total, rtol=1e-12, atol=1e-15)
+
+
+def test_settling_bead_reaches_the_terminal_velocity_of_its_drag_law(tmp_path):
+    """analytic_terminal_velocity.csv: 5 mm glass bead in water, Schiller-Naumann 0.473 m/s, within 2 %."""
+    import dumpflow
+    from .conftest import data_file
+    path = data_file("analytic_terminal_velocity.csv")
+    rows = [ln.split(",") for ln in path.read_text().splitlines() if ln and not ln.startswith("#")]
+    ref = float(next(r for r in rows if r[0] == "glass_5mm")[5])          # w_SN [m/s]
+    assert ref == pytest.approx(0.473, abs=1e-3)
+    s = dumpflow.run("settling-sphere", out=tmp_path)
+    assert s["n_particles_lost"] == 0 and abs(s["water_volume_rel_error"]) < 1e-6
+    assert s["terminal_velocity_m_s"] == pytest.approx(ref, rel=0.02)
+    assert s["terminal_velocity_spread_rel"] < 0.01              # steady, not still accelerating
+
+
+
+def test_cells_too_small_for_the_void_fraction_are_refused():
+    from dumpflow.case import build_model, load_case
+    with pytest.raises(DumpflowError, match="smaller than 1.5 particle diameters"):
+        build_model(load_case("hopper", ["fluid.grid.cell_size=0.005"]))

@@ -212,6 +212,12 @@ class Simulation:
             area = ext[0] * ext[2]          # the domain's cross-section (x-z) [m^2]
             s["bed_height_m"] = h
             s["solid_fraction"] = solid_fraction(y - c.domain.lower[1], r, area, h) if c.dimension == 3 else None
+        if "terminal_velocity" in c.metrics and live.any():
+            # the settling speed at the end, and how steady it was over the last tenth of the run
+            s["terminal_velocity_m_s"] = float(-p.vel[live, 1].mean())
+            sp = np.array([r[2] for r in self.rows])
+            tail = sp[int(0.9 * len(sp)):]
+            s["terminal_velocity_spread_rel"] = float((tail.max() - tail.min()) / max(tail.mean(), 1e-12)) if len(tail) else None
         if "deposit" in c.metrics and live.any() and c.deposit is not None:
             d = c.deposit
             diam = 2.0 * float(p.radius[mob].max())

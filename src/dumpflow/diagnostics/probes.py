@@ -39,6 +39,26 @@ class ParticleProbe(Probe):
         return {"kinetic_energy_J": float(values[-1, 0]), "max_overlap_rel": float(values[-1, 3])}
 
 
+class ContactExtentProbe(Probe):
+    """Where the strong contact forces are (SPEC §5, Fig. 6): the largest |x - x0|
+    of a mobile bead whose summed contact force exceeds ``fraction`` of the
+    largest one [m], and how many such beads there are."""
+
+    columns = ["strong_contact_max_abs_x_m", "n_strong_contacts"]
+
+    def __init__(self, x0=0.0, fraction=0.1):
+        self.x0, self.fraction = float(x0), float(fraction)
+
+    def sample(self, model):
+        p = model.particles
+        live = p.mobile & p.active
+        f = np.sqrt((p.contact_force[live] ** 2).sum(axis=1))
+        if len(f) == 0 or f.max() <= 0:
+            return [0.0, 0]
+        strong = f > self.fraction * f.max()
+        return [float(np.abs(p.pos[live][strong, 0] - self.x0).max()), int(strong.sum())]
+
+
 class WaterProbe(Probe):
     """Water volume and its conservation, the fastest flow, the fluid step."""
 
@@ -96,6 +116,8 @@ def build_probes(case, model) -> list[Probe]:
     probes: list[Probe] = []
     if case.particles is not None:
         probes.append(ParticleProbe())
+        if "contact_extent" in case.metrics:
+            probes.append(ContactExtentProbe())
     if case.fluid is not None:
         probes.append(WaterProbe())
         if case.dam_break is not None:
