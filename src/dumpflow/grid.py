@@ -16,8 +16,10 @@ face on the low side of cell index c in d at the same padded index, so
 ``u[c]`` and ``u[c + e_d]`` are the two faces of cell c.  Ghost values are
 filled from the side conditions before a kernel reads them (``fill_*``).
 
-Sides.  Each of the six sides is a no-slip wall, a free-slip wall or open to
-the atmosphere (p = 0, zero-gradient velocity and scalars; used for the top).
+Sides.  Each of the six sides is a no-slip wall, a free-slip wall, open to
+the atmosphere (p = 0, zero-gradient velocity and scalars; used for the top)
+or an inlet of water at a given normal velocity (the face velocity is held,
+the pressure has zero gradient there, tangential velocity slips).
 Solid obstacle cells close their faces; the tangential velocity next to an
 obstacle sees a zero neighbour (a first-order wall).
 """
@@ -29,8 +31,8 @@ from ._numba import njit
 
 G = 2
 SIDES = ("-x", "+x", "-y", "+y", "-z", "+z")
-NO_SLIP, FREE_SLIP, OPEN = 0, 1, 2
-SIDE_KINDS = {"no-slip": NO_SLIP, "free-slip": FREE_SLIP, "open": OPEN}
+NO_SLIP, FREE_SLIP, OPEN, INLET = 0, 1, 2, 3
+SIDE_KINDS = {"no-slip": NO_SLIP, "free-slip": FREE_SLIP, "open": OPEN, "inlet": INLET}
 
 
 class Grid:
@@ -81,6 +83,8 @@ class Grid:
             raise ValueError(f"solid mask has shape {self.solid.shape}, grid has {self.n} cells")
         self.fluid_cell = self.pad_cells(~self.solid)
         self.open_face = [self._open_faces(d) for d in range(3)]
+        # faces that carry water: the open ones and the inlets (the pressure does not act on inlets)
+        self.flow_face = [self._open_faces(d, INLET) + o for d, o in enumerate(self.open_face)]
         self.volume = (self.width[0][:, None, None] * self.width[1][None, :, None]
                        * self.width[2][None, None, :])
         # distance used by the pressure gradient across each face: centre to
@@ -149,9 +153,10 @@ class Grid:
             idx.append(min(max(i, 0), self.n[d] - 1) + self.g[d])
         return tuple(idx)
 
-    def _open_faces(self, d: int) -> np.ndarray:
+    def _open_faces(self, d: int, side_kind=OPEN) -> np.ndarray:
         """1.0 where a face of axis d carries flow: both neighbours fluid cells,
-        or a fluid cell at an open side.  Wall and obstacle faces are 0."""
+        or a fluid cell at an open side.  Wall and obstacle faces are 0.  With
+        ``side_kind=INLET``: the inlet faces only."""
         fs = self.face_shape(d)
         m = np.zeros(fs)
         fl = self.fluid_cell.astype(bool)
@@ -161,7 +166,7 @@ class Grid:
         hi[d] = slice(1, None)
         inner = [slice(None)] * 3
         inner[d] = slice(1, -1)
-        m[tuple(inner)] = (fl[tuple(lo)] & fl[tuple(hi)]).astype(float)
+        m[tuple(inner)] = (fl[tuple(lo)] & fl[tuple(hi)]).astype(float) if side_kind == OPEN else 0.0
         if self.active[d]:
             g, n = self.g[d], self.n[d]
             for side, face, cell in ((2 * d, g, g), (2 * d + 1, g + n, g + n - 1)):
@@ -169,7 +174,7 @@ class Grid:
                 sl[d] = face
                 cs = [slice(None)] * 3
                 cs[d] = cell
-                m[tuple(sl)] = fl[tuple(cs)] if self.side_kind[side] == OPEN else 0.0
+                m[tuple(sl)] = fl[tuple(cs)] if self.side_kind[side] == side_kind else 0.0
             # ghost faces carry nothing
             for sl_ in (slice(0, g), slice(g + n + 1, None)):
                 sl = [slice(None)] * 3
@@ -267,7 +272,7 @@ def fill_velocity_ghosts(u, comp, g, n, side_kind):
                                 wall, dst, src = g[d], g[d] - 1 - layer, g[d] + 1 + layer
                             else:
                                 wall, dst, src = g[d] + n[d], g[d] + n[d] + 1 + layer, g[d] + n[d] - 1 - layer
-                            if kind == OPEN:
+                            if kind == OPEN or kind == INLET:
                                 _set(u, d, dst, a, b, _get(u, d, wall, a, b))
                             else:
                                 _set(u, d, dst, a, b, -_get(u, d, src, a, b))
@@ -276,26 +281,28 @@ def fill_velocity_ghosts(u, comp, g, n, side_kind):
                                 dst, src = g[d] - 1 - layer, g[d] + layer
                             else:
                                 dst, src = g[d] + n[d] + layer, g[d] + n[d] - 1 - layer
-                            sign = -1.0 if kind == NO_SLIP else 1.0
+                            sign = -1.0 if kind == NO_SLIP else 1.0      # inlet: slips
                             _set(u, d, dst, a, b, sign * _get(u, d, src, a, b))
 
 
 @njit
 def fill_water_ghosts(F, g, n, side_kind):
     """Water-fraction ghosts: mirrored across walls, air (0) beyond an open
-    side, so that what flows in from the atmosphere is air."""
+    side, so that what flows in from the atmosphere is air, water (1) beyond an inlet."""
     fill_scalar_ghosts(F, g, n)
     for d in range(3):
         if g[d] == 0:
             continue
         for side in range(2):
-            if side_kind[2 * d + side] != OPEN:
+            kind = side_kind[2 * d + side]
+            if kind != OPEN and kind != INLET:
                 continue
+            v = 0.0 if kind == OPEN else 1.0
             for layer in range(g[d]):
                 idx = g[d] - 1 - layer if side == 0 else g[d] + n[d] + layer
                 if d == 0:
-                    F[idx, :, :] = 0.0
+                    F[idx, :, :] = v
                 elif d == 1:
-                    F[:, idx, :] = 0.0
+                    F[:, idx, :] = v
                 else:
-                    F[:, :, idx] = 0.0
+                    F[:, :, idx] = v

@@ -113,7 +113,7 @@ def build_fluid(case):
     return FluidModel(grid, F, fluids=f.properties, gravity=case.gravity, advection=f.advection,
                       pressure=f.pressure.build(), free_surface=f.free_surface.build(),
                       turbulence=f.turbulence.model_copy(), cfl=f.cfl, vof_courant=f.vof_courant,
-                      max_dt=f.max_dt, v_max=f.v_max)
+                      max_dt=f.max_dt, v_max=f.v_max, inflow_velocity=f.inflow_velocity)
 
 
 def build_model(case: Case, particles: ParticleSet | None = None):
@@ -126,7 +126,7 @@ def build_model(case: Case, particles: ParticleSet | None = None):
     from ..coupling.coupler import CoupledModel
     c = case.coupling
     return CoupledModel(dem, build_fluid(case), drag=c.drag, slab_depth=c.slab_depth, alpha_min=c.alpha_min,
-                        min_cell_diameters=c.min_cell_diameters)
+                        min_cell_diameters=c.min_cell_diameters, drag_form=c.drag_form)
 
 
 def build_dem(case: Case, particles: ParticleSet | None = None) -> DEMModel:

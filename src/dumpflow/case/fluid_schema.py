@@ -15,7 +15,7 @@ from ..fluid.properties import Fluids
 from ..fluid.turbulence import KEpsilon, Laminar
 
 Vec3 = tuple[float, float, float]
-SideKind = Literal["no-slip", "free-slip", "open"]
+SideKind = Literal["no-slip", "free-slip", "open", "inlet"]
 
 
 class _Section(BaseModel):
@@ -120,6 +120,7 @@ class FluidSpec(_Section):
     turbulence: TurbulenceSpec = Field(default_factory=KEpsilon)
     cfl: float = Field(0.9, gt=0, le=1, description="largest Courant number summed over axes [-]")
     vof_courant: float = Field(0.45, gt=0, le=0.5, description="largest per-axis Courant number of a VOF sub-step [-]")
+    inflow_velocity: float = Field(0.0, ge=0, description="normal speed of the water entering through inlet sides [m/s]")
     max_dt: float = Field(0.01, gt=0, description="largest fluid time step [s]")
     v_max: float = Field(50.0, gt=0, description="a fluid speed past this stops the run as diverged [m/s]")
 
@@ -128,6 +129,8 @@ class FluidSpec(_Section):
         full = {"-x": "no-slip", "+x": "no-slip", "-y": "no-slip", "+y": "open", "-z": "no-slip", "+z": "no-slip"}
         full.update(self.sides)
         self.sides = full
+        if "inlet" in full.values() and self.inflow_velocity <= 0:
+            raise ValueError("fluid.sides has an inlet: set fluid.inflow_velocity > 0 [m/s]")
         return self
 
 
@@ -139,6 +142,9 @@ class CouplingSpec(_Section):
         "2D: depth of the particle layer the fluid force is spread over [m]; default: the particle diameter"))
     alpha_min: float = Field(0.25, gt=0, lt=1, description="smallest void fraction the fluid accepts [-]")
     min_cell_diameters: float = Field(1.5, gt=0, description="smallest fluid cell, in particle diameters [-]")
+    drag_form: Literal["spec", "model-a"] = Field("spec", description=(
+        "'spec': SPEC §2's beta as printed (with eq. 7 it gives Ergun / a in a packed bed); "
+        "'model-a': beta times a, consistent with eq. 7 and -V_p grad P (gives Ergun)"))
 
 
 class Gauge(_Section):

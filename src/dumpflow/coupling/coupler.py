@@ -33,11 +33,17 @@ class CoupledModel:
     (default: the largest particle diameter); ``alpha_min``: the smallest void
     fraction the fluid accepts (a denser cell is raised to it and counted);
     ``min_cell_diameters``: cells smaller than this many particle diameters
-    are refused (CIC needs ~1.5).
+    are refused (CIC needs ~1.5); ``drag_form``: "spec" (SPEC §2 as printed) or
+    "model-a" (K times a, consistent with eq. 7 and -V_p grad P: see exchange.py).
     """
 
-    def __init__(self, dem, fluid, drag=None, slab_depth=None, alpha_min=0.25, min_cell_diameters=1.5):
+    def __init__(self, dem, fluid, drag=None, slab_depth=None, alpha_min=0.25, min_cell_diameters=1.5,
+                 drag_form="spec"):
         self.dem, self.fluid = dem, fluid
+        if drag_form not in ("spec", "model-a"):
+            raise DumpflowError(f"coupling.drag_form = {drag_form!r}: use 'spec' or 'model-a'")
+        self.drag_form = drag_form
+        self._alpha_power = 1.0 if drag_form == "model-a" else 0.0
         self.drag = drag or ErgunWenYu()
         self._law = self.drag.params()
         gr = fluid.grid
@@ -121,7 +127,7 @@ class CoupledModel:
                 pressure_gradient(f.problem.p, d, gr.pdist[d], gr.open_face[d], self._g, self._n, self.grad_p[d])
         fl = f.fluids
         self.drag_total, rate_p, rate_f = fluid_forces(
-            self._law, p.pos, p.vel, p.volume, p.mass, p.radius, p.mobile, p.active, *s.vel, *self.grad_p,
+            self._law, self._alpha_power, p.pos, p.vel, p.volume, p.mass, p.radius, p.mobile, p.active, *s.vel, *self.grad_p,
             *gr.open_face, s.F, s.alpha, self.cx, self.cy, self.cz, self.fx, self.fy, self.fz, self._g, self.flat,
             *self.face_volume, fl.water_density, fl.water_viscosity, self.dem.tmask, self.fluid_force, *s.source)
         p.external_force[...] = self.fluid_force

@@ -22,7 +22,15 @@ u_f, grad P and the water fraction F_p interpolated to it,
 and the fluid receives -F_p K (u_f - u_p), spread back on the velocity faces
 with the interpolation weights, so what the particles gain the fluid loses
 to round-off.  The pressure-gradient force needs no reaction term: the fluid
-feels a grad P (SPEC eq. 7), the particles (1 - a) grad P.  Particles outside
+feels a grad P (SPEC eq. 7), the particles (1 - a) grad P.
+
+A finding, measured on the packed bed (validation/packed-bed): SPEC §2's
+beta times the relative velocity is Ergun's whole pressure gradient, so with
+eq. (7)'s a grad P and the separate -V_p grad P the bed's pressure gradient
+comes out Ergun / a (2.5 x at a = 0.4): the pressure-gradient force is
+counted twice.  ``drag_form = "model-a"`` multiplies K by a (Gidaspow's
+model A), which is consistent and gives Ergun; the default stays the
+paper's law as printed (``"spec"``).  Particles outside
 the grid (the hopper) or in air (F_p = 0) feel no water; air drag is neglected.
 In 2D the force density on the fluid is per slab of depth ``slab_depth``
 (one particle layer), the depth the Kawaguchi conversion assumes.
@@ -133,10 +141,10 @@ def _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat):
 
 
 @njit
-def fluid_forces(law, pos, vel, volume_p, mass, radius, mobile, active, u0, u1, u2, gp0, gp1, gp2, o0, o1, o2,
+def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, active, u0, u1, u2, gp0, gp1, gp2, o0, o1, o2,
                  F, alpha, cx, cy, cz, fx, fy, fz, g, flat, face_vol0, face_vol1, face_vol2,
                  rho_w, mu_w, tmask, force, s0, s1, s2):
-    """Fluid force on every mobile particle (into ``force``) and the drag reaction
+    """Fluid force on every particle (into ``force``; a fixed one ignores it) and the drag reaction
     on the faces (added to ``s_d`` [N/m^3]).  Returns (the total drag on the
     particles [N], the largest drag relaxation rate of a particle K / m_p [1/s],
     and of the fluid around it, K / (rho_w a V) [1/s])."""
@@ -153,7 +161,7 @@ def fluid_forces(law, pos, vel, volume_p, mass, radius, mobile, active, u0, u1, 
         force[p, 0] = 0.0
         force[p, 1] = 0.0
         force[p, 2] = 0.0
-        if not (mobile[p] and active[p]):
+        if not active[p]:          # fixed beads too: they hold the water back (their force is not used)
             continue
         x, y, z = pos[p, 0], pos[p, 1], pos[p, 2]
         if x < fx[0] or x > fx[-1] or y < fy[0] or y > fy[-1] or (not flat and (z < fz[0] or z > fz[-1])):
@@ -189,8 +197,9 @@ def fluid_forces(law, pos, vel, volume_p, mass, radius, mobile, active, u0, u1, 
         for d in range(3):
             rel += (tmask[d] * (uf[d] - vel[p, d])) ** 2
         rel = math.sqrt(rel)
-        K = drag_coefficient(law, ap, 2.0 * radius[p], volume_p[p], rel, mu_w, rho_w)
-        rate_p = max(rate_p, Fp * K / mass[p])
+        K = drag_coefficient(law, ap, 2.0 * radius[p], volume_p[p], rel, mu_w, rho_w) * ap ** alpha_power
+        if mobile[p]:
+            rate_p = max(rate_p, Fp * K / mass[p])
         vc = face_vol0[i0 + gx, j0 + gy, k0 + gz]
         rate_f = max(rate_f, Fp * K / (rho_w * max(ap, 1e-3) * vc))
         for d in range(ndim):

@@ -162,9 +162,9 @@ class THINCVOF:
         outflow = 0.0
         for d in axes:
             fill_water_ghosts(F, g, n, grid.side_kind)
-            vof_sweep(F, indicator, vel[d], d, grid.open_face[d], grid.area[d], grid.width[d], grid.volume,
+            vof_sweep(F, indicator, vel[d], d, grid.flow_face[d], grid.area[d], grid.width[d], grid.volume,
                       grid.fluid_cell, g, n, dt, self.beta, flux[d])
-            if grid.side_kind[2 * d] == 2 or grid.side_kind[2 * d + 1] == 2:
+            if grid.side_kind[2 * d] >= 2 or grid.side_kind[2 * d + 1] >= 2:
                 lo, hi = [slice(None)] * 3, [slice(None)] * 3
                 lo[d], hi[d] = grid.g[d], grid.g[d] + grid.n[d]
                 outflow += float(flux[d][tuple(hi)].sum() - flux[d][tuple(lo)].sum())

@@ -65,12 +65,13 @@ class FluidModel:
     HSMAC), ``free_surface`` (THINCVOF), ``turbulence`` (Laminar | KEpsilon),
     ``cfl`` the largest Courant number summed over axes, sum_d |u_d| dt / h_d [-] (<= 1),
     ``vof_courant`` the largest per-axis Courant number of a free-surface sub-step (<= 0.5), ``max_dt`` [s],
-    ``v_max`` [m/s] a speed that stops the run as diverged.
+    ``v_max`` [m/s] a speed that stops the run as diverged, ``inflow_velocity``
+    [m/s] the normal velocity of water entering through inlet sides.
     """
 
     def __init__(self, grid, water_fraction, fluids=None, gravity=(0.0, -9.81, 0.0), advection=None,
                  pressure=None, free_surface=None, turbulence=None, cfl=0.9, vof_courant=0.45, max_dt=0.01,
-                 v_max=50.0):
+                 v_max=50.0, inflow_velocity=0.0):
         self.grid = grid
         self.fluids = fluids or Fluids()
         self.advection = advection or Upwind()
@@ -83,11 +84,19 @@ class FluidModel:
         self._axis_rate = 0.0
         self.state = s = FluidState(grid, gravity)
         s.F[grid.interior()] = water_fraction
+        # inlet faces hold the inflow velocity, normal and into the domain
+        for side in range(6):
+            if grid.side_kind[side] == 3:
+                d = side // 2
+                sl = list(grid.interior_faces(d))
+                sl[d] = grid.g[d] if side % 2 == 0 else grid.g[d] + grid.n[d]
+                s.vel[d][tuple(sl)] = (1.0 if side % 2 == 0 else -1.0) * float(inflow_velocity) * \
+                    (grid.flow_face[d][tuple(sl)] > 0)
         self._g, self._n = np.array(grid.g), np.array(grid.n)
         fill_water_ghosts(s.F, self._g, self._n, grid.side_kind)
         self.problem = PressureProblem(grid)
         self._p_prev, self._dt_prev = None, 0.0
-        self.singular = not any(k == 2 for k in grid.side_kind)
+        self.singular = not any(k == 2 for k in grid.side_kind)      # no open side: p up to a constant
         self.turbulence.initialise(s, grid)
         self._scheme = self.advection.params()
         self.time = 0.0

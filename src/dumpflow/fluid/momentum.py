@@ -77,7 +77,7 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists
             for k in range(nk):
                 I, J, K = np.uint64(i + gx), np.uint64(j + gy), np.uint64(k + gz)
                 if open_face[I, J, K] <= 0.0:
-                    out[I, J, K] = 0.0
+                    out[I, J, K] = U[I, J, K]       # walls stay 0, inlets keep their velocity
                     continue
                 fd = _pick(d, i + gx, j + gy, k + gz)
                 lo = _ix(d, d, I, J, K, -1)        # the cell below the face along d
