@@ -117,3 +117,21 @@ def test_packed_bed_pressure_gradient_against_ergun():
     assert g_a == pytest.approx(ref, rel=0.05)
     g_s, _, _ = pressure_gradient(0.02, 0.40, t_end=0.2, drag_form="spec")
     assert g_s == pytest.approx(ref / 0.40, rel=0.05)
+
+
+def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
+    """The default case at smoke size: settle, release, a coupled stretch with
+    markers and a snapshot; figures and snapshots written."""
+    import json
+    from .test_cli import run_cli
+    code, _, err = run_cli(["run", "--out", str(tmp_path), "--no-progress", "--set", "settle.max_time=0.2",
+                            "--set", "time.end=0.04", "--set", "output.markers=500",
+                            "--set", "output.snapshot_times=[0.02]", "--set", "output.contact_force_times=[0.02]"])
+    assert code == 0, err
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["case"] == "hopper" and s["n_particles"] == 660 and s["fluid_steps"] > 0 and s["dem_steps"] > 0
+    assert s["n_particles_lost"] == 0 and "deposit" in s and set(s["gauges"]) == {"C", "L15", "R15", "L30", "A"}
+    for f in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "gauges.png", "deposit.png"):
+        assert (tmp_path / "figures" / f).stat().st_size > 1000, f
+    snaps = np.load(tmp_path / "snapshots.npz")
+    assert snaps["s0_markers"].shape == (500, 2) and float(snaps["s0_t"]) == pytest.approx(0.02)

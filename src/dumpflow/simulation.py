@@ -45,6 +45,7 @@ class Simulation:
         self.compile_time = 0.0
         self.message = ""
         self.probes = build_probes(case, model)
+        self.snapshots: list[dict] = []
         self.header = ["t_s"] + [c for pr in self.probes for c in pr.columns]
         self.has_particles = case.particles is not None
         self.has_fluid = case.fluid is not None
@@ -115,11 +116,18 @@ class Simulation:
             if self.out is not None:
                 write_toml(self.out / "case.toml", c.model_dump(mode="json"))
             n_out = max(1, int(round(c.time.end / c.time.output_interval)))
+            outs = [c.time.end if k == n_out else k * c.time.output_interval for k in range(1, n_out + 1)]
+            shots = sorted(t for t in set(c.output.snapshot_times) | set(c.output.contact_force_times)
+                           if 0 < t <= c.time.end)
+            targets = sorted(set(outs) | set(shots))
             self.rows = [self.diagnostics_row()]
             bar = Progress("running", c.time.end, self.progress)
-            for k in range(1, n_out + 1):
-                self._timed_advance(c.time.end if k == n_out else k * c.time.output_interval)
-                self.rows.append(self.diagnostics_row())
+            for t in targets:
+                self._timed_advance(t)
+                if any(abs(t - o) < 1e-12 for o in outs):
+                    self.rows.append(self.diagnostics_row())
+                if any(abs(t - q) < 1e-12 for q in shots):
+                    self.snapshots.append(take_snapshot(self))
                 bar.update(m.time, self._rate())
                 if self.out is not None and len(self.rows) % 10 == 0:
                     self.write_timeseries()
@@ -232,6 +240,19 @@ class Simulation:
         if self.has_particles:
             self.write_particles()
         write_json(self.out / "summary.json", self.summary())
+        if self.snapshots:
+            from .output.files import write_npz
+            write_npz(self.out / "snapshots.npz", self.snapshots)
+        if self.case.output.figures and self.status in ("completed", "interrupted", "diverged"):
+            from .plotting.figures import write_figures
+            write_figures(self.out / "figures", self.case, self.header, self.rows, self.snapshots,
+                          self.final_particles())
+
+    def final_particles(self) -> dict | None:
+        if not self.has_particles:
+            return None
+        p = self.dem.particles
+        return {"pos": p.pos.copy(), "radius": p.radius.copy(), "mobile": p.mobile.copy(), "lost": p.lost.copy()}
 
     def write_particles(self) -> None:
         p = self.dem.particles
@@ -249,3 +270,23 @@ def _raise_interrupted(signum, frame):
 def _main_thread() -> bool:
     import threading
     return threading.current_thread() is threading.main_thread()
+
+
+def take_snapshot(sim) -> dict:
+    """The state the paper's figures show, at the current time (2D: the x-y plane; 3D: the middle z slice)."""
+    snap = {"t": float(sim.model.time)}
+    if sim.has_fluid:
+        f = sim.fluid
+        k = f.grid.n[2] // 2
+        snap["water_fraction"] = f.water_fraction()[:, :, k].copy()
+        snap["velocity"] = f.cell_velocity()[:, :, k, :2].copy()
+        snap["x_faces"], snap["y_faces"] = f.grid.faces[0].copy(), f.grid.faces[1].copy()
+        if f.markers is not None:
+            snap["markers"] = f.markers.pos[:, :2].copy()
+    if sim.has_particles:
+        p = sim.dem.particles
+        snap["particles"] = p.pos[:, :2].copy()
+        snap["radius"] = p.radius.copy()
+        snap["mobile"] = p.mobile.copy()
+        snap["contact_force"] = np.sqrt((p.contact_force ** 2).sum(axis=1))
+    return snap

@@ -118,6 +118,15 @@ def build_fluid(case):
 
 def build_model(case: Case, particles: ParticleSet | None = None):
     """The model of a case: DEM, fluid, or both coupled."""
+    m = _build_model(case, particles)
+    if case.fluid is not None and case.output.markers > 0:
+        from ..diagnostics.markers import Markers
+        fl = getattr(m, "fluid", m)
+        fl.markers = Markers(fl, case.output.markers)
+    return m
+
+
+def _build_model(case: Case, particles: ParticleSet | None = None):
     if case.particles is None:
         return build_fluid(case)
     dem = build_dem(case, particles)

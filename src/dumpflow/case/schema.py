@@ -90,6 +90,15 @@ class Deposit(_Section):
     min_thickness: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
 
 
+class Output(_Section):
+    """What a run writes beyond the contract files."""
+
+    markers: int = Field(0, ge=0, description="massless marker particles carried by the water, for pictures [-]")
+    snapshot_times: list[float] = Field(default_factory=list, description="times of the snapshot figures [s]")
+    contact_force_times: list[float] = Field(default_factory=list, description="times of the contact-force figures [s]")
+    figures: bool = Field(True, description="write PNG figures into figures/ (needs matplotlib)")
+
+
 class Case(_Section):
     """A dumpflow case: particles, fluid, or both."""
 
@@ -106,6 +115,7 @@ class Case(_Section):
     fixed_particles: list[FixedParticleLine] = Field(default_factory=list)
     walls: list[Wall] = Field(default_factory=list)
     dem: DEM = Field(default_factory=DEM)
+    output: Output = Field(default_factory=Output)
     time: Time
     settle: Settle = Field(default_factory=Settle)
     deposit: Deposit | None = None

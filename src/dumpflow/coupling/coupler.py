@@ -44,6 +44,7 @@ class CoupledModel:
             raise DumpflowError(f"coupling.drag_form = {drag_form!r}: use 'spec' or 'model-a'")
         self.drag_form = drag_form
         self._alpha_power = 1.0 if drag_form == "model-a" else 0.0
+        self.max_void_change = 0.05
         self.drag = drag or ErgunWenYu()
         self._law = self.drag.params()
         gr = fluid.grid
@@ -110,11 +111,15 @@ class CoupledModel:
         # particles displace water, not air: a = 1 - F (1 - a_particles), so a bead
         # stream falling through air drives no air flow (air drag is neglected anyway;
         # with the full a the displaced air jetted out of the open top at 80 m/s)
-        a = 1.0 - s.F[sl] * (1.0 - a)
+        # the volume source of the pressure equation is the particles' motion only,
+        # F d(a_particles)/dt: the water moving over still beads changes a but
+        # creates no volume (taken as (a^n - a^(n-1))/dt it drove the surface cells
+        # into a blow-up)
+        F = np.clip(s.F[sl], 0.0, 1.0)
         if self._alpha_prev is not None and dt > 0:
-            s.dvoid_dt[sl] = (a - self._alpha_prev) / dt
+            s.dvoid_dt[sl] = F * (a - self._alpha_prev) / dt
         self._alpha_prev = a
-        s.alpha[sl] = a
+        s.alpha[sl] = 1.0 - F * (1.0 - a)
         from ..grid import fill_scalar_ghosts
         fill_scalar_ghosts(s.alpha, self._g, self._n)
 
@@ -143,6 +148,11 @@ class CoupledModel:
             lim["drag relaxation (particles)"] = 0.5 / rate_p
         if rate_f > 0:
             lim["drag relaxation (fluid)"] = 0.5 / rate_f
+        # and the void fraction of no cell changes by more than 0.05 in a step (it is a
+        # source of the pressure equation; larger jumps blew the flow up, measured)
+        dadt = float(np.abs(s.dvoid_dt[gr.interior()]).max())
+        if dadt > 0:
+            lim["void fraction change"] = self.max_void_change / dadt
         f.external_limits = lim
 
     def step(self, t_limit: float = math.inf) -> float:

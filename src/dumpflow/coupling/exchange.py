@@ -156,7 +156,8 @@ def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, act
     gx, gy, gz = g
     total = np.zeros(3)
     rate_p = 0.0
-    rate_f = 0.0
+    # sum of K per cell: the fluid of a cell relaxes towards all of its beads at once
+    ksum = np.zeros(alpha.shape)
     for p in range(len(radius)):
         force[p, 0] = 0.0
         force[p, 1] = 0.0
@@ -200,8 +201,10 @@ def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, act
         K = drag_coefficient(law, ap, 2.0 * radius[p], volume_p[p], rel, mu_w, rho_w) * ap ** alpha_power
         if mobile[p]:
             rate_p = max(rate_p, Fp * K / mass[p])
-        vc = face_vol0[i0 + gx, j0 + gy, k0 + gz]
-        rate_f = max(rate_f, Fp * K / (rho_w * max(ap, 1e-3) * vc))
+        for a, wa in ((i0, 1.0 - wx), (i1, wx)):
+            for b, wb in ((j0, 1.0 - wy), (j1, wy)):
+                for c, wc in ((k0, 1.0 - wz), (k1, wz)):
+                    ksum[a + gx, b + gy, c + gz] += Fp * K * wa * wb * wc
         for d in range(ndim):
             fd = Fp * K * (uf[d] - vel[p, d])
             force[p, d] = fd - Fp * volume_p[p] * gp[d]
@@ -212,6 +215,13 @@ def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, act
                 if w[q] > 0.0:
                     I, J, K3 = idx[q, 0], idx[q, 1], idx[q, 2]
                     srcs[d][I, J, K3] -= fd * w[q] / fvols[d][I, J, K3]
+    rate_f = 0.0
+    for I in range(ksum.shape[0]):
+        for J in range(ksum.shape[1]):
+            for K3 in range(ksum.shape[2]):
+                if ksum[I, J, K3] > 0.0:
+                    vc = face_vol0[I, J, K3]
+                    rate_f = max(rate_f, ksum[I, J, K3] / (rho_w * max(alpha[I, J, K3], 1e-3) * vc))
     return total, rate_p, rate_f
 
 

@@ -104,6 +104,7 @@ class FluidModel:
         self.dt = 0.0
         self._dt_free = 0.0          # the last step before clipping to an output time
         self.external_limits: dict = {}   # limits set by a coupled model, by name [s]
+        self.markers = None               # diagnostics.markers.Markers, for the pictures
         self.dt_limited_by = ""
         self.last_solve = (0, 0.0)
         self.solve_iterations = 0
@@ -283,6 +284,8 @@ class FluidModel:
         self.steps += 1
         self.dt = dt
         self._check()
+        if self.markers is not None:
+            self.markers.advect(self, dt)
         return dt
 
     def advance_to(self, t: float) -> None:

@@ -17,12 +17,14 @@ import numpy as np
 import tomli_w
 
 
-def write_atomic(path: str | Path, text: str) -> Path:
+def write_atomic(path: str | Path, text: str | bytes) -> Path:
+    """Write text (UTF-8) or bytes to ``path`` through a temporary file and a rename."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+        binary = isinstance(text, bytes)
+        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
@@ -75,3 +77,15 @@ def write_csv(path, header: list[str], rows: list[list]) -> Path:
     for r in rows:
         w.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in r])
     return write_atomic(path, buf.getvalue())
+
+
+def write_npz(path, snapshots: list[dict]) -> None:
+    """Snapshots as one .npz (keys ``s{i}_{name}``), written atomically."""
+    import io
+    arrays = {}
+    for i, snap in enumerate(snapshots):
+        for k, v in snap.items():
+            arrays[f"s{i}_{k}"] = np.asarray(v)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    write_atomic(path, buf.getvalue())

@@ -1,0 +1,121 @@
+"""Figures in the manner of the paper (SPEC §6), written as PNG files:
+
+* ``snapshot_T.png``      water (F), beads and markers at each snapshot time (Fig. 3)
+* ``gauges.png``          water level at every gauge against time, A emphasised (Fig. 4)
+* ``vectors_T.png``       water velocity vectors with the beads (Fig. 5)
+* ``contact_forces_T.png`` beads coloured by the magnitude of their contact force (Fig. 6)
+* ``deposit.png``         the deposit's thickness profile at the end, with its width and height
+All lengths in m, times in s.  Drawing uses the non-interactive Agg backend
+and each file is written atomically.
+"""
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ..output.files import write_atomic
+
+
+def _save(fig, path: Path) -> None:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    write_atomic(path, buf.getvalue())
+
+
+def _water(ax, snap):
+    if "water_fraction" not in snap:
+        return
+    X, Y = np.meshgrid(snap["x_faces"], snap["y_faces"], indexing="ij")
+    ax.pcolormesh(X, Y, snap["water_fraction"], cmap="Blues", vmin=0, vmax=1.4, shading="flat")
+
+
+def _beads(ax, snap, color="sienna", size=4):
+    if "particles" not in snap:
+        return
+    p, mob = snap["particles"], snap["mobile"]
+    ax.scatter(p[mob, 0], p[mob, 1], s=size, c=color, lw=0)
+    ax.scatter(p[~mob, 0], p[~mob, 1], s=size, c="k", lw=0)
+
+
+def write_figures(folder, case, header, rows, snapshots, particles) -> list[Path]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    folder = Path(folder)
+    written = []
+    rows = np.asarray(rows, float) if rows else np.zeros((0, len(header)))
+    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
+    aspect = dict(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
+    for snap in snapshots:
+        t = snap["t"]
+        tag = f"{t:.2f}"
+        if t in case.output.snapshot_times or not case.output.snapshot_times:
+            fig, ax = plt.subplots(figsize=(9, 3.6))
+            _water(ax, snap)
+            if "markers" in snap:
+                m = snap["markers"]
+                ax.scatter(m[:, 0], m[:, 1], s=0.05, c="navy", lw=0, alpha=0.5)
+            _beads(ax, snap)
+            ax.set(title=f"{case.name}: water, beads and markers, t = {tag} s", **aspect)
+            ax.set_aspect("equal")
+            _save(fig, folder / f"snapshot_{tag}.png")
+            plt.close(fig)
+            written.append(folder / f"snapshot_{tag}.png")
+            if "velocity" in snap:
+                fig, ax = plt.subplots(figsize=(9, 3.6))
+                _water(ax, snap)
+                xc = 0.5 * (snap["x_faces"][1:] + snap["x_faces"][:-1])
+                yc = 0.5 * (snap["y_faces"][1:] + snap["y_faces"][:-1])
+                X, Y = np.meshgrid(xc, yc, indexing="ij")
+                v = snap["velocity"]
+                wet = snap["water_fraction"] > 0.5
+                step = max(1, len(xc) // 45)
+                sl = (slice(None, None, step), slice(None, None, step))
+                ax.quiver(X[sl][wet[sl]], Y[sl][wet[sl]], v[..., 0][sl][wet[sl]], v[..., 1][sl][wet[sl]],
+                          scale=8, width=0.0015, color="k")
+                _beads(ax, snap, size=3)
+                ax.set(title=f"{case.name}: water velocity [m/s] with the beads, t = {tag} s", **aspect)
+                ax.set_aspect("equal")
+                _save(fig, folder / f"vectors_{tag}.png")
+                plt.close(fig)
+                written.append(folder / f"vectors_{tag}.png")
+        if t in case.output.contact_force_times and "contact_force" in snap:
+            fig, ax = plt.subplots(figsize=(9, 3.6))
+            _water(ax, snap)
+            p, mob, f = snap["particles"], snap["mobile"], snap["contact_force"]
+            sc = ax.scatter(p[mob, 0], p[mob, 1], s=6, c=f[mob], cmap="inferno_r", lw=0,
+                            vmin=0, vmax=max(float(f[mob].max()), 1e-12))
+            fig.colorbar(sc, ax=ax, label="contact force [N]")
+            ax.set(title=f"{case.name}: bead contact forces, t = {tag} s", **aspect)
+            ax.set_aspect("equal")
+            _save(fig, folder / f"contact_forces_{tag}.png")
+            plt.close(fig)
+            written.append(folder / f"contact_forces_{tag}.png")
+    gauges = [i for i, h in enumerate(header) if h.startswith("gauge_")]
+    if gauges and len(rows):
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        for i in gauges:
+            name = header[i][6:-2]
+            ax.plot(rows[:, 0], rows[:, i], lw=2.5 if name == "A" else 1.0, label=name)
+        ax.set(xlabel="t [s]", ylabel="water level [m]", title=f"{case.name}: water level at the gauges")
+        ax.legend(fontsize=8)
+        _save(fig, folder / "gauges.png")
+        plt.close(fig)
+        written.append(folder / "gauges.png")
+    if particles is not None and "deposit" in case.metrics and case.deposit is not None:
+        from ..diagnostics.deposit import deposit_profile as thickness_profile
+        live = particles["mobile"] & ~particles["lost"]
+        if live.any():
+            d = 2.0 * float(particles["radius"][live].max())
+            x, h = thickness_profile(particles["pos"][live, 0], particles["pos"][live, 1], particles["radius"][live],
+                                     case.deposit.floor_y, case.deposit.bin_width or d, (lo[0], hi[0]))
+            fig, ax = plt.subplots(figsize=(7, 3))
+            ax.step(x, h, where="mid", color="sienna")
+            ax.axhline(case.deposit.min_thickness or d, color="grey", lw=0.8, ls="--")
+            ax.set(xlabel="x [m]", ylabel="bed thickness [m]", title=f"{case.name}: deposit profile at the end")
+            _save(fig, folder / "deposit.png")
+            plt.close(fig)
+            written.append(folder / "deposit.png")
+    return written
