@@ -79,6 +79,7 @@ class CoupledModel:
         self.dem_substeps = 0
         self.phase_time = {"coupling": 0.0, "dem": 0.0}
         self.update_void_fraction(0.0)
+        fluid.coupled = True
         self.initial_water_volume = self.water_volume()
 
     # -- what the simulation needs of a model ----------------------------------

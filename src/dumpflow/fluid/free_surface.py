@@ -86,7 +86,7 @@ def thinc_flux_fraction(F, f_lo, f_hi, c, beta, downstream_high):
 
 
 @njit
-def vof_sweep(F, indicator, vel, d, open_face, area, width, volume, fluid, g, n, dt, beta, flux):
+def vof_sweep(F, indicator, vel, alpha_face, alpha, d, open_face, area, width, volume, fluid, g, n, dt, beta, flux):
     """One directional sweep of the water fraction along axis d (in place).
     Indices are unsigned (the ghost layers keep them >= 0): no wraparound code."""
     nx, ny, nz = n
@@ -116,8 +116,9 @@ def vof_sweep(F, indicator, vel, d, open_face, area, width, volume, fluid, g, n,
                     bd = beta * normal_component(F, Id, Jd, Kd, d, g)
                     frac = thinc_flux_fraction(Fd, F[Id - di, Jd - dj, Kd - dk],
                                                F[Id + di, Jd + dj, Kd + dk], c, bd, high)
-                # volume [m^3] crossing the face in the direction of the flow, signed along +d
-                flux[I, J, K] = math.copysign(frac * volume[Id, Jd, Kd], un)
+                # water volume [m^3] crossing the face in the direction of the flow, signed
+                # along +d: the swept fluid volume a_f |u| A dt times the water in it
+                flux[I, J, K] = math.copysign(frac * volume[Id, Jd, Kd] * alpha_face[I, J, K], un)
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
@@ -126,9 +127,9 @@ def vof_sweep(F, indicator, vel, d, open_face, area, width, volume, fluid, g, n,
                     continue
                 V = volume[I, J, K]
                 net = flux[I + di, J + dj, K + dk] - flux[I, J, K]
-                dil = dt * (area[I + di, J + dj, K + dk] * vel[I + di, J + dj, K + dk]
-                            - area[I, J, K] * vel[I, J, K])
-                F[I, J, K] += (-net + indicator[I, J, K] * dil) / V
+                dil = dt * (area[I + di, J + dj, K + dk] * alpha_face[I + di, J + dj, K + dk] * vel[I + di, J + dj, K + dk]
+                            - area[I, J, K] * alpha_face[I, J, K] * vel[I, J, K])
+                F[I, J, K] += (-net + indicator[I, J, K] * dil) / (V * alpha[I, J, K])
 
 
 @njit
@@ -149,8 +150,14 @@ class THINCVOF:
         self.beta = float(beta)
         self.sweep_count = 0
 
-    def advect(self, grid, F, vel, dt, work) -> float:
-        """Advance F by dt (in place); returns the water volume that left through open sides [m^3]."""
+    def advect(self, grid, F, vel, dt, work, alpha_face=None, alpha_old=None, alpha_new=None, dalpha=None) -> float:
+        """Advance F by dt (in place); returns the water volume that left through open sides [m^3].
+
+        With particles (void fraction a): the fluxes carry a_f u, the sweeps
+        update a_old F, and the end of the step adds c da (da the projection's source, the beads'
+        motion), so that a
+        full cell stays full while beads enter it and the water a F V is what
+        is conserved (with a = 1 this is the scheme above, unchanged)."""
         from ..grid import fill_water_ghosts
         indicator, flux = work["indicator"], work["flux"]
         set_indicator(F, indicator)
@@ -160,13 +167,20 @@ class THINCVOF:
         self.sweep_count += 1
         g, n = np.array(grid.g), np.array(grid.n)
         outflow = 0.0
+        ones = work.get("ones")
+        if ones is None:
+            ones = tuple(np.ones(grid.face_shape(d)) for d in range(3)) + (grid.cells(1.0),)
         for d in axes:
             fill_water_ghosts(F, g, n, grid.side_kind)
-            vof_sweep(F, indicator, vel[d], d, grid.flow_face[d], grid.area[d], grid.width[d], grid.volume,
-                      grid.fluid_cell, g, n, dt, self.beta, flux[d])
+            vof_sweep(F, indicator, vel[d], alpha_face[d] if alpha_face is not None else ones[d],
+                      alpha_old if alpha_old is not None else ones[3], d, grid.flow_face[d], grid.area[d],
+                      grid.width[d], grid.volume, grid.fluid_cell, g, n, dt, self.beta, flux[d])
             if grid.side_kind[2 * d] >= 2 or grid.side_kind[2 * d + 1] >= 2:
                 lo, hi = [slice(None)] * 3, [slice(None)] * 3
                 lo[d], hi[d] = grid.g[d], grid.g[d] + grid.n[d]
                 outflow += float(flux[d][tuple(hi)].sum() - flux[d][tuple(lo)].sum())
+        if alpha_new is not None:
+            # the volume the beads took or gave back in a full cell: the pressure's source
+            F[...] = (alpha_old * F + indicator * dalpha) / alpha_new
         fill_water_ghosts(F, g, n, grid.side_kind)
         return outflow

@@ -105,6 +105,10 @@ class FluidModel:
         self._dt_free = 0.0          # the last step before clipping to an output time
         self.external_limits: dict = {}   # limits set by a coupled model, by name [s]
         self.markers = None               # diagnostics.markers.Markers, for the pictures
+        self.coupled = False              # set by a coupled model: the void fraction varies
+        self._alpha_used = None
+        self._alpha_face_used = None
+        self._ones = tuple(np.ones(grid.face_shape(d)) for d in range(3)) + (grid.cells(1.0),)
         self.dt_limited_by = ""
         self.last_solve = (0, 0.0)
         self.solve_iterations = 0
@@ -259,12 +263,24 @@ class FluidModel:
         dt = self._choose_dt(t_limit)
         c0 = _t.perf_counter()
         nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))
-        work = {"indicator": s.work["indicator"], "flux": s.work["flux"]}
-        for _ in range(nsub):
-            self.water_outflow += self.free_surface.advect(gr, s.F, s.vel, dt / nsub, work)
+        work = {"indicator": s.work["indicator"], "flux": s.work["flux"], "ones": self._ones}
+        coupled = self._alpha_used is not None
+        for q in range(nsub):
+            # with particles: the fluxes of the last projection (a_f u), and a moves to
+            # its new value over the sub-steps
+            a0 = a1 = None
+            if coupled:
+                a0 = self._alpha_used + (s.alpha - self._alpha_used) * (q / nsub)
+                a1 = self._alpha_used + (s.alpha - self._alpha_used) * ((q + 1) / nsub)
+            self.water_outflow += self.free_surface.advect(
+                gr, s.F, s.vel, dt / nsub, work, self._alpha_face_used if coupled else None, a0, a1,
+                s.dvoid_dt * (dt / nsub) if coupled else None)
         self.vof_substeps += nsub
         c1 = _t.perf_counter()
         self._properties()
+        if self.coupled:
+            self._alpha_used = s.alpha.copy()
+            self._alpha_face_used = tuple(a.copy() for a in s.alpha_face)
         self._viscosity()
         c2 = _t.perf_counter()
         self._momentum(dt)
