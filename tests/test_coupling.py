@@ -126,7 +126,8 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     from .test_cli import run_cli
     code, _, err = run_cli(["run", "--out", str(tmp_path), "--no-progress", "--set", "settle.max_time=0.2",
                             "--set", "time.end=0.04", "--set", "output.markers=500",
-                            "--set", "output.snapshot_times=[0.02]", "--set", "output.contact_force_times=[0.02]"])
+                            "--set", "output.snapshot_times=[0.02]", "--set", "output.contact_force_times=[0.02]",
+                            "--set", "output.paraview_interval=0.02"])
     assert code == 0, err
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["case"] == "hopper" and s["n_particles"] == 660 and s["fluid_steps"] > 0 and s["dem_steps"] > 0
@@ -135,3 +136,39 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
         assert (tmp_path / "figures" / f).stat().st_size > 1000, f
     snaps = np.load(tmp_path / "snapshots.npz")
     assert snaps["s0_markers"].shape == (500, 2) and float(snaps["s0_t"]) == pytest.approx(0.02)
+    # ParaView: three series, frames at 0, 0.02, 0.04 s, headers that say what they hold
+    pv = tmp_path / "paraview"
+    for series in ("fields", "particles", "markers"):
+        pvd = (pv / f"{series}.pvd").read_text()
+        assert pvd.count("<DataSet") == 3 and 'timestep="0.04"' in pvd
+    head = (pv / "fields_00001.vtr").read_bytes()[:2000].decode("latin-1")
+    assert 'WholeExtent="0 90 0 30 0 1"' in head and 'Name="water_fraction"' in head and 'Name="velocity"' in head
+    head = (pv / "particles_00001.vtu").read_bytes()[:3000].decode("latin-1")
+    assert 'NumberOfPoints="700"' in head and 'Name="contact_force"' in head
+
+
+def test_hopper_bad_input_is_one_clear_message():
+    from .test_cli import run_cli
+    # the hopper (its insertion region) outside the domain
+    code, _, err = run_cli(["check", "--set", "domain.upper=[0.45, 0.35, 0.0]"])
+    assert code == 0                      # check only validates keys; building the particles refuses it
+    code, _, err = run_cli(["run", "--no-progress", "--set", "domain.upper=[0.45, 0.35, 0.0]"])
+    assert code == 2 and "starts outside the domain" in err and "Traceback" not in err and "np.float64" not in err
+    # fluid cells too small for the void fraction
+    code, _, err = run_cli(["run", "--no-progress", "--set", "fluid.grid.cell_size=0.005"])
+    assert code == 2 and "coarsen fluid.grid" in err
+    # a drag law that does not exist
+    code, _, err = run_cli(["check", "--set", "coupling.drag.law='stokes'"])
+    assert code == 2 and "coupling.drag" in err
+
+
+def test_beads_overlapping_the_door_leaves_are_refused():
+    from dumpflow.case import load_case
+    from dumpflow.case.build import check_particles
+    from dumpflow.particles.particle_set import ParticleSet
+    case = load_case("hopper")
+    door = np.array(case.fixed_particles[0].positions())
+    p = ParticleSet(np.vstack([door[3] + [0.002, 0.0, 0.0], door]), 0.0025, 2500.0,
+                    mobile=np.r_[True, np.zeros(len(door), bool)])
+    with pytest.raises(DumpflowError, match="overlaps fixed particle .*door-left"):
+        check_particles(p, case)

@@ -46,6 +46,7 @@ class Simulation:
         self.message = ""
         self.probes = build_probes(case, model)
         self.snapshots: list[dict] = []
+        self.paraview = None
         self.header = ["t_s"] + [c for pr in self.probes for c in pr.columns]
         self.has_particles = case.particles is not None
         self.has_fluid = case.fluid is not None
@@ -119,7 +120,14 @@ class Simulation:
             outs = [c.time.end if k == n_out else k * c.time.output_interval for k in range(1, n_out + 1)]
             shots = sorted(t for t in set(c.output.snapshot_times) | set(c.output.contact_force_times)
                            if 0 < t <= c.time.end)
-            targets = sorted(set(outs) | set(shots))
+            pv = c.output.paraview_interval
+            n_pv = int(round(c.time.end / pv)) if pv > 0 and self.out is not None else 0
+            pvs = [min(k * pv, c.time.end) for k in range(1, n_pv + 1)]
+            targets = sorted(set(outs) | set(shots) | set(pvs))
+            if n_pv:
+                from .output.paraview import ParaViewSeries
+                self.paraview = ParaViewSeries(self.out)
+                self.paraview.write(self)
             self.rows = [self.diagnostics_row()]
             bar = Progress("running", c.time.end, self.progress)
             for t in targets:
@@ -128,6 +136,8 @@ class Simulation:
                     self.rows.append(self.diagnostics_row())
                 if any(abs(t - q) < 1e-12 for q in shots):
                     self.snapshots.append(take_snapshot(self))
+                if n_pv and any(abs(t - q) < 1e-12 for q in pvs):
+                    self.paraview.write(self)
                 bar.update(m.time, self._rate())
                 if self.out is not None and len(self.rows) % 10 == 0:
                     self.write_timeseries()

@@ -28,14 +28,35 @@ def build_particles(case: Case) -> ParticleSet:
     return mobile
 
 
+def _fixed_line_name(case, j: int) -> str:
+    for line in case.fixed_particles:
+        n = len(line.positions())
+        if j < n:
+            return f"fixed_particles '{line.name}'" if getattr(line, "name", "") else "a fixed_particles line"
+        j -= n
+    return "a fixed_particles line"
+
+
 def check_particles(p: ParticleSet, case: Case) -> None:
     """Refuse particles that overlap a wall or start outside the domain."""
     lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
     outside = np.any((p.pos < lo) | (p.pos > hi), axis=1)
     if outside.any():
         i = int(np.argmax(outside))
-        raise DumpflowError(f"particle {i} at {tuple(p.pos[i])} m starts outside the domain "
+        raise DumpflowError(f"particle {i} at {tuple(round(float(v), 5) for v in p.pos[i])} m starts outside the domain "
                             f"{case.domain.lower}..{case.domain.upper}; enlarge domain or move it")
+    mob = np.flatnonzero(p.mobile)
+    fix = np.flatnonzero(~p.mobile)
+    if len(mob) and len(fix):
+        d = np.linalg.norm(p.pos[mob][:, None, :] - p.pos[fix][None, :, :], axis=2)
+        gap = d - p.radius[mob][:, None] - p.radius[fix][None, :]
+        a, b = np.unravel_index(int(np.argmin(gap)), gap.shape)
+        if gap[a, b] < -1e-9 * p.radius.max():
+            line = _fixed_line_name(case, int(b))
+            raise DumpflowError(
+                f"particle {int(mob[a])} at {tuple(round(float(v), 5) for v in p.pos[mob[a]])} m overlaps fixed particle {int(fix[b])} "
+                f"of {line} by {-gap[a, b]:.3g} m; move the fixed particles (fixed_particles start/end) or the "
+                f"insertion region")
     wa, names = wall_arrays(case.walls)
     from ..particles.walls import wall_direction
     for i in np.flatnonzero(p.mobile):
@@ -43,7 +64,7 @@ def check_particles(p: ParticleSet, case: Case) -> None:
             *_, dist = wall_direction(w, wa, *map(float, p.pos[i]))
             if dist < p.radius[i] * (1.0 - 1e-9):
                 raise DumpflowError(
-                    f"particle {i} at {tuple(np.round(p.pos[i], 6))} m overlaps wall {names[w] or w} "
+                    f"particle {i} at {tuple(round(float(v), 6) for v in p.pos[i])} m overlaps wall {names[w] or w} "
                     f"(distance {dist:.4g} m < radius {p.radius[i]:.4g} m); particles must start clear of walls")
 
 

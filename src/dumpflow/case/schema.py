@@ -97,6 +97,7 @@ class Output(_Section):
     snapshot_times: list[float] = Field(default_factory=list, description="times of the snapshot figures [s]")
     contact_force_times: list[float] = Field(default_factory=list, description="times of the contact-force figures [s]")
     figures: bool = Field(True, description="write PNG figures into figures/ (needs matplotlib)")
+    paraview_interval: float = Field(0.0, ge=0, description="time between ParaView frames in paraview/ [s]; 0: none")
 
 
 class Case(_Section):
