@@ -7,46 +7,42 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._numba import njit
+from .._numba import njit, njit_parallel, prange
 from ..coupling.exchange import axis_weights
 
 
 @njit
-def _velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
+def _component_at(x, y, z, u, ax, ay, az, g, flat):
+    """One velocity component, linear between its faces, at a point (no allocation)."""
     gx, gy, gz = g
-    out = np.zeros(3)
-    vels = (u0, u1, u2)
-    for d in range(2 if flat else 3):
-        ax = fx if d == 0 else cx
-        ay = fy if d == 1 else cy
-        az = fz if d == 2 else cz
-        i0, i1, wx = axis_weights(ax, x)
-        j0, j1, wy = axis_weights(ay, y)
-        if flat:
-            k0, k1, wz = 0, 0, 0.0
-        else:
-            k0, k1, wz = axis_weights(az, z)
-        v = 0.0
-        for a, wa in ((i0, 1.0 - wx), (i1, wx)):
-            for b, wb in ((j0, 1.0 - wy), (j1, wy)):
-                for c, wc in ((k0, 1.0 - wz), (k1, wz)):
-                    v += wa * wb * wc * vels[d][a + gx, b + gy, c + gz]
-        out[d] = v
-    return out
+    i0, i1, wx = axis_weights(ax, x)
+    j0, j1, wy = axis_weights(ay, y)
+    if flat:
+        return ((1 - wx) * ((1 - wy) * u[i0 + gx, j0 + gy, 0] + wy * u[i0 + gx, j1 + gy, 0])
+                + wx * ((1 - wy) * u[i1 + gx, j0 + gy, 0] + wy * u[i1 + gx, j1 + gy, 0]))
+    k0, k1, wz = axis_weights(az, z)
+    v = 0.0
+    for a, wa in ((i0, 1.0 - wx), (i1, wx)):
+        for b, wb in ((j0, 1.0 - wy), (j1, wy)):
+            v += wa * wb * ((1 - wz) * u[a + gx, b + gy, k0 + gz] + wz * u[a + gx, b + gy, k1 + gz])
+    return v
 
 
-@njit
+@njit_parallel
 def advect_markers(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
-    lo = np.array([fx[0], fy[0], fz[0]])
-    hi = np.array([fx[-1], fy[-1], fz[-1]])
-    for m in range(pos.shape[0]):
+    """Heun's step for every marker (independent: a parallel loop), clamped to the grid."""
+    for m in prange(pos.shape[0]):
         x, y, z = pos[m, 0], pos[m, 1], pos[m, 2]
-        v1 = _velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat)
-        xp, yp, zp = x + dt * v1[0], y + dt * v1[1], z + dt * v1[2]
-        v2 = _velocity_at(xp, yp, zp, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat)
-        q = (x + 0.5 * dt * (v1[0] + v2[0]), y + 0.5 * dt * (v1[1] + v2[1]), z + 0.5 * dt * (v1[2] + v2[2]))
-        for d in range(3):
-            pos[m, d] = min(max(q[d], lo[d]), hi[d])
+        a0 = _component_at(x, y, z, u0, fx, cy, cz, g, flat)
+        a1 = _component_at(x, y, z, u1, cx, fy, cz, g, flat)
+        a2 = 0.0 if flat else _component_at(x, y, z, u2, cx, cy, fz, g, flat)
+        xp, yp, zp = x + dt * a0, y + dt * a1, z + dt * a2
+        b0 = _component_at(xp, yp, zp, u0, fx, cy, cz, g, flat)
+        b1 = _component_at(xp, yp, zp, u1, cx, fy, cz, g, flat)
+        b2 = 0.0 if flat else _component_at(xp, yp, zp, u2, cx, cy, fz, g, flat)
+        pos[m, 0] = min(max(x + 0.5 * dt * (a0 + b0), fx[0]), fx[-1])
+        pos[m, 1] = min(max(y + 0.5 * dt * (a1 + b1), fy[0]), fy[-1])
+        pos[m, 2] = min(max(z + 0.5 * dt * (a2 + b2), fz[0]), fz[-1])
 
 
 class Markers:
@@ -63,7 +59,8 @@ class Markers:
         for d in range(3):
             f = gr.faces[d]
             lo, w = f[pick[:, d]], np.diff(f)[pick[:, d]]
-            pos[:, d] = lo + w * (rng.random(len(pick)) if gr.active[d] else 0.5)
+            # on a flat axis at its lower face, where the particles of a 2D case are
+            pos[:, d] = lo + w * (rng.random(len(pick)) if gr.active[d] else 0.0)
         self.pos = np.ascontiguousarray(pos)
         self._args = (*(np.ascontiguousarray(c) for c in gr.centres), *(np.ascontiguousarray(f) for f in gr.faces),
                       np.array(gr.g), gr.flat_z)
