@@ -145,6 +145,12 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     assert 'WholeExtent="0 90 0 30 0 1"' in head and 'Name="water_fraction"' in head and 'Name="velocity"' in head
     head = (pv / "particles_00001.vtu").read_bytes()[:3000].decode("latin-1")
     assert 'NumberOfPoints="700"' in head and 'Name="contact_force"' in head
+    # dumpflow plot redraws the same figures from the outputs alone
+    import shutil
+    shutil.rmtree(tmp_path / "figures")
+    code, out, err = run_cli(["plot", str(tmp_path)])
+    assert code == 0, err
+    assert (tmp_path / "figures" / "snapshot_0.02.png").exists() and (tmp_path / "figures" / "deposit.png").exists()
 
 
 def test_hopper_bad_input_is_one_clear_message():

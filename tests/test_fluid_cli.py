@@ -107,3 +107,12 @@ def test_every_fluid_case_runs_at_smoke_size(name, tmp_path):
     assert s["status"] == "completed" and s["fluid_steps"] > 0
     assert abs(s["water_volume_rel_error"]) < 1e-8
     assert (tmp_path / "timeseries.csv").exists() and (tmp_path / "case.toml").exists()
+
+
+def test_plot_and_validate_refuse_what_they_cannot_use(tmp_path):
+    code, _, err = run_cli(["plot", str(tmp_path / "nothing")])
+    assert code == 2 and "is not a folder" in err
+    code, _, err = run_cli(["plot", str(tmp_path)])
+    assert code == 2 and "is not a dumpflow run" in err
+    code, _, err = run_cli(["validate", "--cases", "no-such-case"])
+    assert code == 2 and "unknown case" in err and "settling-sphere" in err

@@ -1,4 +1,4 @@
-"""The ``dumpflow`` command: run | check | cases.
+"""The ``dumpflow`` command: run | check | cases | plot | validate.
 
 Every user mistake ends in one message on stderr and exit status 2; a run
 that diverges exits 3, an interrupted run 130 (outputs written up to then).
@@ -34,7 +34,30 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="machine-readable output")
 
     sub.add_parser("cases", help="list the built-in cases", description="List the built-in cases, one per line.")
+
+    pl = sub.add_parser("plot", help="redraw every figure of a run from its outputs",
+                        description="Redraw the figures of a finished (or interrupted) run into DIR/figures/ "
+                                    "from DIR/case.toml, timeseries.csv, snapshots.npz and particles_final.csv.")
+    pl.add_argument("dir", help="the run's output folder")
+
+    v = sub.add_parser("validate", help="run every validation check and write one report",
+                       description="Run validation/<case>/check.py for every case (long: minutes), each against "
+                                   "its reference data and tolerance, and write REPORT.md and report.json.")
+    v.add_argument("--report", default=None, help="folder for the report (default: validation/)")
+    v.add_argument("--cases", nargs="+", default=None, help="only these cases")
     return ap
+
+
+def _cmd_validate(args) -> int:
+    from .validate import run_validation
+    return run_validation(Path(args.report) if args.report else None, args.cases)
+
+
+def _cmd_plot(args) -> int:
+    from .plotting.redraw import redraw
+    written = redraw(Path(args.dir))
+    print(f"{len(written)} figures in {Path(args.dir) / 'figures'}/")
+    return 0
 
 
 def _cmd_cases() -> int:
@@ -129,6 +152,10 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_cases()
         if args.command == "check":
             return _cmd_check(args)
+        if args.command == "plot":
+            return _cmd_plot(args)
+        if args.command == "validate":
+            return _cmd_validate(args)
         return _cmd_run(args)
     except SimulationDiverged as e:
         print(f"dumpflow: {e}", file=sys.stderr)

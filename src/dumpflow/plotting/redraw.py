@@ -1,0 +1,47 @@
+"""``dumpflow plot DIR``: the figures again, from what a run wrote."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DumpflowError
+
+
+def load_snapshots(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    data = np.load(path)
+    snaps: dict[int, dict] = {}
+    for key in data.files:
+        i, name = key[1:].split("_", 1)
+        v = data[key]
+        snaps.setdefault(int(i), {})[name] = float(v) if v.ndim == 0 else v
+    return [snaps[i] for i in sorted(snaps)]
+
+
+def redraw(folder: Path) -> list[Path]:
+    from ..case.loading import load_case
+    from .figures import write_figures
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise DumpflowError(f"plot: '{folder}' is not a folder")
+    if not (folder / "case.toml").exists() or not (folder / "timeseries.csv").exists():
+        raise DumpflowError(f"plot: '{folder}' is not a dumpflow run (no case.toml and timeseries.csv)")
+    case = load_case(str(folder / "case.toml"))
+    with (folder / "timeseries.csv").open() as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        rows = [[float(v) for v in r] for r in reader if r]
+    particles = None
+    pf = folder / "particles_final.csv"
+    if pf.exists():
+        with pf.open() as f:
+            rr = list(csv.DictReader(f))
+        if rr:
+            particles = {"pos": np.array([[float(r["x_m"]), float(r["y_m"]), float(r["z_m"])] for r in rr]),
+                         "radius": np.array([0.5 * float(r["diameter_m"]) for r in rr]),
+                         "mobile": np.array([r["fixed"] == "0" for r in rr]),
+                         "lost": np.array([r["lost"] == "1" for r in rr])}
+    return write_figures(folder / "figures", case, header, rows, load_snapshots(folder / "snapshots.npz"), particles)
