@@ -52,6 +52,11 @@ def test_dam_break_contract_and_overrides(tmp_path):
     assert ts["column_height_m"][0] == pytest.approx(0.1143, abs=0.01)
     assert ts["column_height_m"][-1] < ts["column_height_m"][0]                           # the column falls
     assert "column_width = 0.06" in (out / "case.toml").read_text()
+    import h5py
+    with h5py.File(out / "history.h5") as h:                 # the same history, self-describing
+        assert h["front_x_m"].attrs["units"] == "m" and h["time"].attrs["units"] == "s"
+        assert np.allclose(h["front_x_m"][:], ts["front_x_m"], rtol=1e-8)
+        assert json.loads(h.attrs["summary_json"])["column_width_m"] == 0.06
     code, _, err = run_cli(["check", str(out / "case.toml")])                          # resolved case re-reads
     assert code == 0, err
 

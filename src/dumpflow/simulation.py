@@ -249,7 +249,16 @@ class Simulation:
         self.write_timeseries()
         if self.has_particles:
             self.write_particles()
-        write_json(self.out / "summary.json", self.summary())
+        summary = self.summary()
+        write_json(self.out / "summary.json", summary)
+        try:
+            import tomli_w
+            from .output.files import _drop_none, _jsonable
+            from .output.history import write_history
+            write_history(self.out / "history.h5", self.header, self.rows, summary,
+                          tomli_w.dumps(_jsonable(_drop_none(self.case.model_dump(mode="json")))))
+        except ImportError:          # h5py is a dependency; a broken install still keeps the CSV
+            pass
         if self.snapshots:
             from .output.files import write_npz
             write_npz(self.out / "snapshots.npz", self.snapshots)
