@@ -1,4 +1,4 @@
-"""The ``dumpflow`` command: run | check | cases | plot | validate.
+"""The ``dumpflow`` command: run | check | cases | resume | plot | validate.
 
 Every user mistake ends in one message on stderr and exit status 2; a run
 that diverges exits 3, an interrupted run 130 (outputs written up to then).
@@ -35,6 +35,14 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("cases", help="list the built-in cases", description="List the built-in cases, one per line.")
 
+    rs = sub.add_parser("resume", help="continue a run from its checkpoint",
+                        description="Continue the run in DIR from DIR/checkpoint.pkl (written every "
+                                    "output.checkpoint_interval, at the end and on Ctrl-C/SIGTERM); the result is "
+                                    "bitwise the run that was never stopped. --set may change time.* and output.*.")
+    rs.add_argument("dir", help="the run's output folder")
+    rs.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    rs.add_argument("--no-progress", action="store_true")
+
     pl = sub.add_parser("plot", help="redraw every figure of a run from its outputs",
                         description="Redraw the figures of a finished (or interrupted) run into DIR/figures/ "
                                     "from DIR/case.toml, timeseries.csv, snapshots.npz and particles_final.csv.")
@@ -51,6 +59,21 @@ def _parser() -> argparse.ArgumentParser:
 def _cmd_validate(args) -> int:
     from .validate import run_validation
     return run_validation(Path(args.report) if args.report else None, args.cases)
+
+
+def _cmd_resume(args) -> int:
+    from .simulation import Interrupted, Simulation
+    sim = Simulation.resume(args.dir, args.overrides, progress=not args.no_progress)
+    print(f"[dumpflow] {sim.case.name}: resuming at t = {sim.model.time:.6g} s to {sim.case.time.end:g} s "
+          f"in {args.dir}", file=sys.stderr)
+    try:
+        s = sim.run(resume=True)
+    except Interrupted:
+        print(f"dumpflow: interrupted; outputs and a checkpoint at t = {sim.model.time:.4g} s are in {args.dir}",
+              file=sys.stderr)
+        return 130
+    print(f"sim_time_s {s['sim_time_s']:.6g}; outputs in {args.dir}/")
+    return 0
 
 
 def _cmd_plot(args) -> int:
@@ -124,7 +147,8 @@ def _cmd_run(args) -> int:
     try:
         s = sim.run()
     except Interrupted:
-        print(f"dumpflow: interrupted; outputs up to t = {model.time:.4g} s are in {out}", file=sys.stderr)
+        print(f"dumpflow: interrupted; outputs and a checkpoint at t = {model.time:.4g} s are in {out} "
+              f"(dumpflow resume {out})", file=sys.stderr)
         return 130
     keys = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
             "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
@@ -154,6 +178,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_check(args)
         if args.command == "plot":
             return _cmd_plot(args)
+        if args.command == "resume":
+            return _cmd_resume(args)
         if args.command == "validate":
             return _cmd_validate(args)
         return _cmd_run(args)

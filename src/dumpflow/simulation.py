@@ -10,6 +10,7 @@ or diverges, with ``status`` saying which.
 from __future__ import annotations
 
 import signal
+import sys
 import time as _time
 from pathlib import Path
 
@@ -80,6 +81,8 @@ class Simulation:
         ke = peak
         bar = Progress("settling", s.max_time, self.progress)
         while m.time - t0 < s.max_time:
+            if getattr(self, "_stop", None) is not None:
+                raise Interrupted(f"signal {self._stop}")
             m.step(chunk)
             ke = m.particles.kinetic_energy()
             peak = max(peak, ke)
@@ -101,46 +104,74 @@ class Simulation:
         m.steps = 0
         return info
 
-    def run(self) -> dict:
-        """Settle (if the case asks), run to ``time.end`` and write every output."""
+    def _schedule(self):
+        """(targets, output times, snapshot times, ParaView times) of the main stage."""
+        c = self.case
+        n_out = max(1, int(round(c.time.end / c.time.output_interval)))
+        # times rounded to 1e-12 s, so that 3 x 0.05 is the 0.15 of a run that ends there
+        # (a 2e-17 s difference in the last step broke bitwise resume)
+        outs = [c.time.end if k == n_out else round(k * c.time.output_interval, 12) for k in range(1, n_out + 1)]
+        shots = sorted(t for t in set(c.output.snapshot_times) | set(c.output.contact_force_times)
+                       if 0 < t <= c.time.end)
+        pv = c.output.paraview_interval
+        n_pv = int(round(c.time.end / pv)) if pv > 0 and self.out is not None else 0
+        pvs = [min(round(k * pv, 12), c.time.end) for k in range(1, n_pv + 1)]
+        return sorted(set(outs) | set(shots) | set(pvs)), outs, shots, pvs
+
+    def run(self, resume: bool = False) -> dict:
+        """Settle (if the case asks), run to ``time.end`` and write every output.
+
+        With ``resume`` the model and the records come from a checkpoint
+        (``Simulation.resume``) and the run continues from its time.  SIGINT
+        and SIGTERM are caught: the run stops at the next output time, writes a
+        checkpoint and every output, and raises ``Interrupted``."""
         c, m = self.case, self.model
         start = _time.perf_counter()
         t0 = _time.perf_counter()
         if self.has_particles:
             self.dem.step(0)                # compiles the kernels, or loads them from the cache
         self.compile_time = _time.perf_counter() - t0
-        old_term = signal.signal(signal.SIGTERM, _raise_interrupted) if _main_thread() else None
+        self._stop = None
+        old = {}
+        if _main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                old[sig] = signal.signal(sig, self._on_signal)
         try:
             self.status = "running"
-            if c.settle.enabled:
-                self.settle_info = self.settle()
-            if self.out is not None:
-                write_toml(self.out / "case.toml", c.model_dump(mode="json"))
-            n_out = max(1, int(round(c.time.end / c.time.output_interval)))
-            outs = [c.time.end if k == n_out else k * c.time.output_interval for k in range(1, n_out + 1)]
-            shots = sorted(t for t in set(c.output.snapshot_times) | set(c.output.contact_force_times)
-                           if 0 < t <= c.time.end)
-            pv = c.output.paraview_interval
-            n_pv = int(round(c.time.end / pv)) if pv > 0 and self.out is not None else 0
-            pvs = [min(k * pv, c.time.end) for k in range(1, n_pv + 1)]
-            targets = sorted(set(outs) | set(shots) | set(pvs))
-            if n_pv:
+            if not resume:
+                if c.settle.enabled:
+                    self.settle_info = self.settle()
+                if self.out is not None:
+                    write_toml(self.out / "case.toml", c.model_dump(mode="json"))
+            targets, outs, shots, pvs = self._schedule()
+            self._main_started = True
+            if pvs and self.paraview is None:
                 from .output.paraview import ParaViewSeries
                 self.paraview = ParaViewSeries(self.out)
                 self.paraview.write(self)
-            self.rows = [self.diagnostics_row()]
+            if not resume:
+                self.rows = [self.diagnostics_row()]
             bar = Progress("running", c.time.end, self.progress)
+            every = c.output.checkpoint_interval
+            next_ckpt = (int(m.time / every + 1e-9) + 1) * every if every > 0 else float("inf")
             for t in targets:
+                if t <= m.time + 1e-12:
+                    continue                # done before the checkpoint this run resumed from
                 self._timed_advance(t)
                 if any(abs(t - o) < 1e-12 for o in outs):
                     self.rows.append(self.diagnostics_row())
                 if any(abs(t - q) < 1e-12 for q in shots):
                     self.snapshots.append(take_snapshot(self))
-                if n_pv and any(abs(t - q) < 1e-12 for q in pvs):
+                if any(abs(t - q) < 1e-12 for q in pvs):
                     self.paraview.write(self)
                 bar.update(m.time, self._rate())
                 if self.out is not None and len(self.rows) % 10 == 0:
                     self.write_timeseries()
+                if self._stop is not None:
+                    raise Interrupted(f"signal {self._stop}")
+                if m.time >= next_ckpt - 1e-12:
+                    self.write_checkpoint()
+                    next_ckpt += every
             bar.close()
             self.status = "completed"
         except SimulationDiverged as e:
@@ -150,12 +181,73 @@ class Simulation:
             self.status, self.message = "interrupted", "stopped by a signal (Ctrl-C or SIGTERM)"
             raise Interrupted(self.message) from None
         finally:
-            if old_term is not None:
-                signal.signal(signal.SIGTERM, old_term)
+            for sig, h in old.items():
+                signal.signal(sig, h)
             self.wall_time = _time.perf_counter() - start
             if self.out is not None:
+                if self.status in ("completed", "interrupted") and getattr(self, "_main_started", False):
+                    self.write_checkpoint()
                 self.write_outputs()
         return self.summary()
+
+    def _on_signal(self, signum, frame):
+        """First signal: stop at the next output time (a consistent state to checkpoint);
+        a second one stops at once."""
+        if self._stop is not None:
+            raise KeyboardInterrupt
+        self._stop = signum
+        print(f"[dumpflow] signal {signum}: stopping at the next output time (again to stop now)",
+              file=sys.stderr, flush=True)
+
+    # -- checkpoints -----------------------------------------------------------------------
+    def write_checkpoint(self) -> None:
+        """DIR/checkpoint.pkl: the model and the records, enough to continue bitwise."""
+        if self.out is None:
+            return
+        import pickle
+        from .output.files import write_atomic
+        state = {"version": __version__, "case": self.case.model_dump(mode="json"), "model": self.model,
+                 "rows": self.rows, "snapshots": self.snapshots, "settle_info": self.settle_info,
+                 "paraview": self.paraview, "step_wall_time": self.step_wall_time, "time": self.model.time}
+        write_atomic(self.out / "checkpoint.pkl", pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+
+    @classmethod
+    def resume(cls, out, overrides=None, progress=None) -> "Simulation":
+        """A Simulation that continues the run in ``out`` from its checkpoint
+        (``overrides`` may change time.end and output settings only)."""
+        import pickle
+        from .case.loading import apply_overrides, validate_case
+        out = Path(out)
+        ck = out / "checkpoint.pkl"
+        if not out.is_dir():
+            raise DumpflowError(f"resume: '{out}' is not a folder")
+        if not ck.exists():
+            raise DumpflowError(f"resume: '{out}' has no checkpoint.pkl (not a dumpflow run, or one from before "
+                                f"checkpoints); run it again with dumpflow run")
+        try:
+            state = pickle.loads(ck.read_bytes())
+        except Exception as e:                      # a truncated or foreign file
+            raise DumpflowError(f"resume: '{ck}' cannot be read ({type(e).__name__}); it is not a dumpflow checkpoint") from None
+        if state.get("version") != __version__:
+            raise DumpflowError(f"resume: the checkpoint was written by dumpflow {state.get('version')}, "
+                                f"this is {__version__}; continue it with that version")
+        import copy
+        data = apply_overrides(copy.deepcopy(state["case"]), overrides or [])
+        for item in overrides or []:
+            key = item.split("=", 1)[0].strip()
+            if not (key.startswith("time.") or key.startswith("output.")):
+                raise DumpflowError(f"resume --set {key}: only time.* and output.* may change when a run continues")
+        case = validate_case(data, str(out / "case.toml"))
+        if case.time.end < state["time"] - 1e-12:
+            raise DumpflowError(f"resume: time.end = {case.time.end:g} s is before the checkpoint "
+                                f"(t = {state['time']:.6g} s)")
+        sim = cls(case, state["model"], out, progress=progress)
+        sim.rows, sim.snapshots = state["rows"], state["snapshots"]
+        sim.settle_info, sim.paraview = state["settle_info"], state["paraview"]
+        sim.step_wall_time = state["step_wall_time"]
+        if case.time.end != state["case"]["time"]["end"]:
+            write_toml(out / "case.toml", case.model_dump(mode="json"))
+        return sim
 
     def _rate(self) -> str:
         w = max(self.step_wall_time, 1e-9)
