@@ -127,12 +127,13 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     code, _, err = run_cli(["run", "--out", str(tmp_path), "--no-progress", "--set", "settle.max_time=0.2",
                             "--set", "time.end=0.04", "--set", "output.markers=500",
                             "--set", "output.snapshot_times=[0.02]", "--set", "output.contact_force_times=[0.02]",
-                            "--set", "output.paraview_interval=0.02"])
+                            "--set", "output.paraview_interval=0.02", "--set", "output.animation_interval=0.02"])
     assert code == 0, err
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["case"] == "hopper" and s["n_particles"] == 660 and s["fluid_steps"] > 0 and s["dem_steps"] > 0
     assert s["n_particles_lost"] == 0 and "deposit" in s and set(s["gauges"]) == {"C", "L15", "R15", "L30", "A"}
-    for f in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "gauges.png", "deposit.png"):
+    for f in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "gauges.png", "deposit.png",
+              "animation.gif"):
         assert (tmp_path / "figures" / f).stat().st_size > 1000, f
     snaps = np.load(tmp_path / "snapshots.npz")
     assert snaps["s0_markers"].shape == (500, 2) and float(snaps["s0_t"]) == pytest.approx(0.02)

@@ -47,6 +47,21 @@ class Report:
         self.criteria: list[dict] = []
         self.notes: list[str] = []
         self.figures: dict = {}
+        self.images: list[str] = []
+
+    def plot(self, name: str, draw, xlabel: str, ylabel: str, title: str) -> None:
+        """A comparison figure beside the report (``draw(ax)`` puts the curves on it)."""
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        draw(ax)
+        ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+        fig.savefig(self.folder / f"{name}.png", dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        self.images.append(f"{name}.png")
 
     def check(self, name: str, value: float, limit: float, unit: str = "", kind: str = "<=") -> bool:
         ok = bool(value <= limit) if kind == "<=" else bool(value >= limit)
@@ -60,7 +75,8 @@ class Report:
     def write(self) -> int:
         passed = all(c["pass"] for c in self.criteria)
         rep = {"case": self.case, "git": git_hash(), "date": _dt.datetime.now().isoformat(timespec="seconds"),
-               "pass": passed, "criteria": self.criteria, "figures": self.figures, "notes": self.notes}
+               "pass": passed, "criteria": self.criteria, "figures": self.figures, "notes": self.notes,
+               "images": [str(self.folder / i) for i in self.images]}
         (self.folder / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
         lines = [f"# {self.case}: {'PASS' if passed else 'FAIL'}", "",
                  f"git {rep['git']}, {rep['date']}", "", "| criterion | value | limit | result |", "|---|---|---|---|"]
@@ -69,6 +85,8 @@ class Report:
                          f"{'pass' if c['pass'] else 'FAIL'} |")
         if self.figures:
             lines += ["", "## figures", ""] + [f"- {k}: {v}" for k, v in self.figures.items()]
+        for img in self.images:
+            lines += ["", f"![{img}]({img})"]
         if self.notes:
             lines += ["", "## notes", ""] + [f"- {n}" for n in self.notes]
         (self.folder / "report.md").write_text("\n".join(lines) + "\n")

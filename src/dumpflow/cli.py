@@ -113,6 +113,10 @@ def _cmd_check(args) -> int:
               f"~{d['fluid_dt_at_free_fall_speed_s']:.3g} s at the free-fall speed of the deepest column, "
               f"max {d['fluid_max_dt_s']:g} s")
         print(f"sides                 {', '.join(f'{k} {v}' for k, v in d['fluid_sides'].items())}")
+    if "cell_to_particle_diameter" in d:
+        print(f"coupling              smallest cell = {d['cell_to_particle_diameter']:.2f} particle diameters "
+              f"({'fine' if d['cell_size_ok_for_void_fraction'] else 'TOO SMALL'} for the CIC void fraction), "
+              f"drag {res['case']['coupling']['drag']['law']}, form {res['case']['coupling']['drag_form']}")
     if "mobile_particles" not in d:
         print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB")
         return 0

@@ -47,7 +47,9 @@ class Simulation:
         self.message = ""
         self.probes = build_probes(case, model)
         self.snapshots: list[dict] = []
+        self.frames: list[dict] = []          # light frames of the animation
         self.paraview = None
+        self._anims: list[float] = []
         self.header = ["t_s"] + [c for pr in self.probes for c in pr.columns]
         self.has_particles = case.particles is not None
         self.has_fluid = case.fluid is not None
@@ -116,7 +118,10 @@ class Simulation:
         pv = c.output.paraview_interval
         n_pv = int(round(c.time.end / pv)) if pv > 0 and self.out is not None else 0
         pvs = [min(round(k * pv, 12), c.time.end) for k in range(1, n_pv + 1)]
-        return sorted(set(outs) | set(shots) | set(pvs)), outs, shots, pvs
+        an = c.output.animation_interval
+        n_an = int(round(c.time.end / an)) if an > 0 and self.out is not None else 0
+        self._anims = [min(round(k * an, 12), c.time.end) for k in range(0, n_an + 1)]
+        return sorted(set(outs) | set(shots) | set(pvs) | set(self._anims[1:])), outs, shots, pvs
 
     def run(self, resume: bool = False) -> dict:
         """Settle (if the case asks), run to ``time.end`` and write every output.
@@ -151,6 +156,8 @@ class Simulation:
                 self.paraview.write(self)
             if not resume:
                 self.rows = [self.diagnostics_row()]
+                if self._anims:
+                    self.frames.append(take_frame(self))
             bar = Progress("running", c.time.end, self.progress)
             every = c.output.checkpoint_interval
             next_ckpt = (int(m.time / every + 1e-9) + 1) * every if every > 0 else float("inf")
@@ -164,6 +171,8 @@ class Simulation:
                     self.snapshots.append(take_snapshot(self))
                 if any(abs(t - q) < 1e-12 for q in pvs):
                     self.paraview.write(self)
+                if any(abs(t - q) < 1e-12 for q in self._anims):
+                    self.frames.append(take_frame(self))
                 bar.update(m.time, self._rate())
                 if self.out is not None and len(self.rows) % 10 == 0:
                     self.write_timeseries()
@@ -207,7 +216,7 @@ class Simulation:
         import pickle
         from .output.files import write_atomic
         state = {"version": __version__, "case": self.case.model_dump(mode="json"), "model": self.model,
-                 "rows": self.rows, "snapshots": self.snapshots, "settle_info": self.settle_info,
+                 "rows": self.rows, "snapshots": self.snapshots, "frames": self.frames, "settle_info": self.settle_info,
                  "paraview": self.paraview, "step_wall_time": self.step_wall_time, "time": self.model.time}
         write_atomic(self.out / "checkpoint.pkl", pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
 
@@ -242,7 +251,7 @@ class Simulation:
             raise DumpflowError(f"resume: time.end = {case.time.end:g} s is before the checkpoint "
                                 f"(t = {state['time']:.6g} s)")
         sim = cls(case, state["model"], out, progress=progress)
-        sim.rows, sim.snapshots = state["rows"], state["snapshots"]
+        sim.rows, sim.snapshots, sim.frames = state["rows"], state["snapshots"], state.get("frames", [])
         sim.settle_info, sim.paraview = state["settle_info"], state["paraview"]
         sim.step_wall_time = state["step_wall_time"]
         if case.time.end != state["case"]["time"]["end"]:
@@ -351,13 +360,14 @@ class Simulation:
                           tomli_w.dumps(_jsonable(_drop_none(self.case.model_dump(mode="json")))))
         except ImportError:          # h5py is a dependency; a broken install still keeps the CSV
             pass
-        if self.snapshots:
+        if self.snapshots or self.frames:
             from .output.files import write_npz
             write_npz(self.out / "snapshots.npz", self.snapshots)
+            write_npz(self.out / "frames.npz", self.frames)
         if self.case.output.figures and self.status in ("completed", "interrupted", "diverged"):
             from .plotting.figures import write_figures
             write_figures(self.out / "figures", self.case, self.header, self.rows, self.snapshots,
-                          self.final_particles())
+                          self.final_particles(), self.frames)
 
     def final_particles(self) -> dict | None:
         if not self.has_particles:
@@ -401,3 +411,17 @@ def take_snapshot(sim) -> dict:
         snap["mobile"] = p.mobile.copy()
         snap["contact_force"] = np.sqrt((p.contact_force ** 2).sum(axis=1))
     return snap
+
+
+def take_frame(sim) -> dict:
+    """A light frame of the animation: the water fraction and where the beads are."""
+    fr = {"t": float(sim.model.time)}
+    if sim.has_fluid:
+        f = sim.fluid
+        fr["water_fraction"] = f.water_fraction()[:, :, f.grid.n[2] // 2].astype(np.float32)
+        fr["x_faces"], fr["y_faces"] = f.grid.faces[0].copy(), f.grid.faces[1].copy()
+    if sim.has_particles:
+        p = sim.dem.particles
+        fr["particles"] = p.pos[:, :2].astype(np.float32)
+        fr["mobile"] = p.mobile.copy()
+    return fr

@@ -47,6 +47,7 @@ def run_validation(report_dir: Path | None = None, cases: list[str] | None = Non
         rep_path = root / name / "report.json"
         rep = json.loads(rep_path.read_text()) if rep_path.exists() and r.returncode in (0, 1) else None
         results.append({"case": name, "pass": bool(rep and rep["pass"]), "wall_s": time.perf_counter() - t0,
+                        "images": rep.get("images", []) if rep else [],
                         "criteria": rep["criteria"] if rep else [], "notes": rep.get("notes", []) if rep else [],
                         "error": None if rep else (r.stderr.strip().splitlines() or ["failed"])[-1]})
     try:
@@ -70,6 +71,7 @@ def run_validation(report_dir: Path | None = None, cases: list[str] | None = Non
         lines += [f"| {c['criterion']} | {c['value']:.4g} {c['unit']} | {c['kind']} {c['limit']:.4g} {c['unit']} | "
                   f"{'pass' if c['pass'] else 'FAIL'} |" for c in r["criteria"]]
         lines += [f"- {n}" for n in r["notes"][:6]]
+        lines += [f"\n![{r['case']}]({os.path.relpath(img, out)})" for img in r["images"]]
     write_atomic(out / "REPORT.md", "\n".join(lines) + "\n")
     print(f"validation: {sum(r['pass'] for r in results)} of {len(results)} cases pass; report in {out / 'REPORT.md'}")
     return 0 if all(r["pass"] for r in results) else 1

@@ -61,6 +61,12 @@ def main() -> int:
                       "cells_per_column_width": round(a / (0.9 / s["fluid_grid"][0]), 1),
                       "wall_time_s": round(s["wall_time_s"], 2),
                       "water_volume_rel_error": s["water_volume_rel_error"]})
+    def draw(ax):
+        ax.plot(c["T"], c["Z"], label="dumpflow (upwind)")
+        ax.plot(c["T"] + c["best"], c["Z"], ls="--", label=f"dumpflow, shifted dT = {c['best']:+.2f}")
+        ax.plot(tab[:, 0], tab[:, 1], "ko", ms=4, label="Martin & Moyce table 2")
+        ax.plot(fig[:, 0], fig[:, 1], "s", mfc="none", color="C3", ms=4, label="Martin & Moyce fig. 3")
+    r.plot("front", draw, "T = t sqrt(2g/a)", "Z = x/a", "dam-break surge front")
     # the option: TVD advection, both front measures
     s2, ts2 = run_case("dam-break", HERE / "out-tvd", sys.argv[1:] + ['fluid.advection={scheme="tvd"}'])
     for column, label in (("front_x_m", "first crossing"), ("front_leading_x_m", "leading edge")):

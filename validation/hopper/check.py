@@ -45,6 +45,12 @@ def main() -> int:
                       "centre_gauge_min_m": float(c.min()), "t_centre_min_s": float(t[np.argmin(c)]),
                       "wall_time_s": round(s["wall_time_s"], 1), "fluid_steps": s["fluid_steps"],
                       "dem_steps": s["dem_steps"], "phase_us_per_cell_step": s["phase_us_per_cell_step"]})
+    def draw(ax):
+        for g in ("C", "L30", "A"):
+            ax.plot(t, ts[f"gauge_{g}_m"], lw=2 if g == "A" else 1, label=g)
+        ax.axvspan(0.44, 0.56, color="grey", alpha=0.2, label="paper: collision at the centre")
+        ax.axvline(0.32, color="k", ls=":", label="paper: water pushed out")
+    r.plot("gauges", draw, "t [s]", "water level [m]", "hopper: gauges (figures of the run in out/figures)")
     return r.write()
 
 

@@ -32,6 +32,7 @@ def main() -> int:
     umf_ref = next(float(r["value"]) for r in table if r["quantity"] == "U_mf" and float(r["eps"]) == 0.4)
     r = Report("packed-bed", HERE)
     weight = (1 - 0.4) * (2500.0 - RHO) * G
+    curves = {}
     for form in ("spec", "model-a"):
         Us, dp = [], []
         for U in (0.01, 0.02, 0.05):
@@ -48,7 +49,18 @@ def main() -> int:
         r.check(f"[{form}] minimum fluidisation velocity vs Ergun's {umf_ref} m/s, relative error",
                 abs(umf / umf_ref - 1), 0.15)
         r.figures[f"U_mf_{form}_m_s"] = float(umf)
+        curves[form] = (Us, dp)
     r.figures["U_mf_ergun_m_s"] = umf_ref
+
+    def draw(ax):
+        U = np.linspace(0.005, 0.06, 50)
+        e = 0.4
+        ax.plot(U, 150 * 1.002e-3 * (1 - e) ** 2 * U / (e ** 3 * 0.005 ** 2) + 1.75 * RHO * (1 - e) * U ** 2 / (e ** 3 * 0.005),
+                "k-", label="Ergun")
+        for form, (Us, dp) in curves.items():
+            ax.plot(Us, dp, "o", label=f"dumpflow, {form}")
+        ax.axhline(weight, color="grey", ls=":", label="bed buoyant weight")
+    r.plot("ergun", draw, "U [m/s]", "-dP/dx - rho g [Pa/m]", "fixed bed, porosity 0.40")
     return r.write()
 
 

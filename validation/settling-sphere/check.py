@@ -28,6 +28,11 @@ def main() -> int:
                       "brown_lawler_m_s": float(row["w_BL_m_s"]), "ferguson_church_m_s": float(row["w_FC_m_s"]),
                       "void_fraction_min": s["void_fraction_min"], "fluid_max_speed_m_s": s["fluid_max_speed_m_s"],
                       "wall_time_s": round(s["wall_time_s"], 2)})
+    def draw(ax):
+        ax.plot(ts["t_s"], ts["max_speed_m_s"], label="dumpflow")
+        ax.axhline(ref, color="k", ls="--", label=f"Schiller-Naumann {ref} m/s")
+        ax.axhline(float(row["w_BL_m_s"]), color="grey", ls=":", label="Brown & Lawler")
+    r.plot("velocity", draw, "t [s]", "settling speed [m/s]", "one 5 mm glass bead in water")
     return r.write()
 
 

@@ -33,6 +33,8 @@ def main() -> int:
     r.figures.update({"period_s": round(period, 5), "reference_period_s": ref, "periods_measured": len(tc) - 1,
                       "amplitude_last_half_period_m": float(late), "initial_amplitude_m": 0.0034,
                       "fluid_steps": s["fluid_steps"], "wall_time_s": round(s["wall_time_s"], 2)})
+    r.plot("gauge", lambda ax: ax.plot(ts["t_s"], h * 1e3, label="left wall"), "t [s]", "eta [mm]",
+           f"sloshing: period {period:.4f} s vs {ref:.4f} s")
     return r.write()
 
 

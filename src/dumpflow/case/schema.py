@@ -98,6 +98,8 @@ class Output(_Section):
     contact_force_times: list[float] = Field(default_factory=list, description="times of the contact-force figures [s]")
     figures: bool = Field(True, description="write PNG figures into figures/ (needs matplotlib)")
     paraview_interval: float = Field(0.0, ge=0, description="time between ParaView frames in paraview/ [s]; 0: none")
+    animation_interval: float = Field(0.0, ge=0, description=(
+        "time between the frames of figures/animation.gif (water and beads) [s]; 0: no animation"))
     checkpoint_interval: float = Field(0.1, ge=0, description=(
         "simulated time between checkpoints (checkpoint.pkl, for dumpflow resume) [s]; 0: only at the end "
         "and on a signal"))

@@ -15,6 +15,11 @@ def derived_numbers(case) -> dict:
         out.update(dem_numbers(case))
     if case.fluid is not None:
         out.update(fluid_numbers(case))
+    if case.particles is not None and case.fluid is not None:
+        ratio = out["fluid_smallest_cell_m"] / case.particles.diameter
+        out["cell_to_particle_diameter"] = ratio
+        out["cell_size_ok_for_void_fraction"] = bool(ratio >= case.coupling.min_cell_diameters)
+        out["memory_estimate_MB"] = out["fluid_memory_estimate_MB"] + out.get("dem_memory_estimate_MB", 0.0)
     return out
 
 
@@ -72,5 +77,5 @@ def dem_numbers(case) -> dict:
         "contact_modes": lim.modes,
         "dem_steps": steps, "particle_steps": steps * p.count,
         "neighbor_skin_m": skin, "neighbor_cells": cells.tolist(),
-        "memory_estimate_MB": memory / 1e6,
+        "memory_estimate_MB": memory / 1e6, "dem_memory_estimate_MB": memory / 1e6,
     }

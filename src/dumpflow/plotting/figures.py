@@ -5,6 +5,7 @@
 * ``vectors_T.png``       water velocity vectors with the beads (Fig. 5)
 * ``contact_forces_T.png`` beads coloured by the magnitude of their contact force (Fig. 6)
 * ``deposit.png``         the deposit's thickness profile at the end, with its width and height
+* ``animation.gif``       water and beads over time, with ``output.animation_interval``
 All lengths in m, times in s.  Drawing uses the non-interactive Agg backend
 and each file is written atomically.
 """
@@ -39,7 +40,33 @@ def _beads(ax, snap, color="sienna", size=4):
     ax.scatter(p[~mob, 0], p[~mob, 1], s=size, c="k", lw=0)
 
 
-def write_figures(folder, case, header, rows, snapshots, particles) -> list[Path]:
+def write_animation(path: Path, case, frames) -> Path:
+    """figures/animation.gif: water and beads over time (Pillow, bundled with matplotlib:
+    no system ffmpeg needed)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
+    fig, ax = plt.subplots(figsize=(8, 3.4))
+
+    def draw(i):
+        ax.clear()
+        fr = frames[i]
+        _water(ax, fr)
+        _beads(ax, fr, size=3)
+        ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]",
+               title=f"{case.name}, t = {fr['t']:.2f} s")
+        ax.set_aspect("equal")
+    anim = FuncAnimation(fig, draw, frames=len(frames))
+    tmp = path.with_name(f".{path.name}.tmp.gif")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    anim.save(tmp, writer=PillowWriter(fps=10))
+    plt.close(fig)
+    import os
+    os.replace(tmp, path)
+    return path
+
+
+def write_figures(folder, case, header, rows, snapshots, particles, frames=()) -> list[Path]:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -118,4 +145,6 @@ def write_figures(folder, case, header, rows, snapshots, particles) -> list[Path
             _save(fig, folder / "deposit.png")
             plt.close(fig)
             written.append(folder / "deposit.png")
+    if len(frames) > 1:
+        written.append(write_animation(folder / "animation.gif", case, list(frames)))
     return written

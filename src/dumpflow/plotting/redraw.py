@@ -44,4 +44,5 @@ def redraw(folder: Path) -> list[Path]:
                          "radius": np.array([0.5 * float(r["diameter_m"]) for r in rr]),
                          "mobile": np.array([r["fixed"] == "0" for r in rr]),
                          "lost": np.array([r["lost"] == "1" for r in rr])}
-    return write_figures(folder / "figures", case, header, rows, load_snapshots(folder / "snapshots.npz"), particles)
+    return write_figures(folder / "figures", case, header, rows, load_snapshots(folder / "snapshots.npz"), particles,
+                         load_snapshots(folder / "frames.npz"))
