@@ -100,3 +100,16 @@ def test_threading_layer_is_not_tbb():
     m = build_model(load_case("settle-slab", ["particles.count=20"]))
     m.step(1)
     assert numba.threading_layer() in ("omp", "workqueue")
+
+
+def test_a_bad_run_into_a_run_folder_loses_nothing(tmp_path):
+    """A rejected case (or override) leaves what an earlier run wrote untouched."""
+    out = tmp_path / "run"
+    code, _, err = run_cli(["run", "dam-break-obstacle", "--out", str(out), "--no-progress", "--set", "time.end=0.02"])
+    assert code == 0, err
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    for bad in (["--set", "fluid.cfl=7"], ["--set", "time.end=-1"], ["--set", "fluid.grid.cell_size=1.0"]):
+        code, _, err = run_cli(["run", "dam-break-obstacle", "--out", str(out), "--no-progress", *bad])
+        assert code == 2 and "Traceback" not in err
+    after = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    assert after == before

@@ -48,6 +48,7 @@ class Report:
         self.notes: list[str] = []
         self.figures: dict = {}
         self.images: list[str] = []
+        self.reference = ""            # what the case is compared with, and where that comes from
 
     def plot(self, name: str, draw, xlabel: str, ylabel: str, title: str) -> None:
         """A comparison figure beside the report (``draw(ax)`` puts the curves on it)."""
@@ -74,12 +75,14 @@ class Report:
 
     def write(self) -> int:
         passed = all(c["pass"] for c in self.criteria)
-        rep = {"case": self.case, "git": git_hash(), "date": _dt.datetime.now().isoformat(timespec="seconds"),
+        rep = {"case": self.case, "reference": self.reference, "git": git_hash(),
+               "date": _dt.datetime.now().isoformat(timespec="seconds"),
                "pass": passed, "criteria": self.criteria, "figures": self.figures, "notes": self.notes,
                "images": [str(self.folder / i) for i in self.images]}
         (self.folder / "report.json").write_text(json.dumps(rep, indent=2) + "\n")
         lines = [f"# {self.case}: {'PASS' if passed else 'FAIL'}", "",
-                 f"git {rep['git']}, {rep['date']}", "", "| criterion | value | limit | result |", "|---|---|---|---|"]
+                 f"git {rep['git']}, {rep['date']}", "", f"reference: {self.reference}", "",
+                 "| criterion | value | limit | result |", "|---|---|---|---|"]
         for c in self.criteria:
             lines.append(f"| {c['criterion']} | {c['value']:.4g} {c['unit']} | {c['kind']} {c['limit']:.4g} {c['unit']} | "
                          f"{'pass' if c['pass'] else 'FAIL'} |")

@@ -116,6 +116,8 @@ class Simulation:
         shots = sorted(t for t in set(c.output.snapshot_times) | set(c.output.contact_force_times)
                        if 0 < t <= c.time.end)
         pv = c.output.paraview_interval
+        if pv is None:
+            pv = 10 * c.time.output_interval
         n_pv = int(round(c.time.end / pv)) if pv > 0 and self.out is not None else 0
         pvs = [min(round(k * pv, 12), c.time.end) for k in range(1, n_pv + 1)]
         an = c.output.animation_interval

@@ -47,6 +47,7 @@ def run_validation(report_dir: Path | None = None, cases: list[str] | None = Non
         rep_path = root / name / "report.json"
         rep = json.loads(rep_path.read_text()) if rep_path.exists() and r.returncode in (0, 1) else None
         results.append({"case": name, "pass": bool(rep and rep["pass"]), "wall_s": time.perf_counter() - t0,
+                        "reference": rep.get("reference", "") if rep else "",
                         "images": rep.get("images", []) if rep else [],
                         "criteria": rep["criteria"] if rep else [], "notes": rep.get("notes", []) if rep else [],
                         "error": None if rep else (r.stderr.strip().splitlines() or ["failed"])[-1]})
@@ -67,7 +68,7 @@ def run_validation(report_dir: Path | None = None, cases: list[str] | None = Non
         if r["error"]:
             lines.append(f"the check did not run to the end: {r['error']}")
             continue
-        lines += ["| criterion | value | limit | result |", "|---|---|---|---|"]
+        lines += [f"reference: {r['reference']}", "", "| criterion | value | limit | result |", "|---|---|---|---|"]
         lines += [f"| {c['criterion']} | {c['value']:.4g} {c['unit']} | {c['kind']} {c['limit']:.4g} {c['unit']} | "
                   f"{'pass' if c['pass'] else 'FAIL'} |" for c in r["criteria"]]
         lines += [f"- {n}" for n in r["notes"][:6]]

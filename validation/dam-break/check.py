@@ -51,6 +51,7 @@ def main() -> int:
     a = s["column_width_m"]
     c = compare(ts, a, "front_x_m", tab, fig)
     r = Report("dam-break", HERE)
+    r.reference = "Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, table 2 and fig. 3 (mm1952_front_*.csv, transcribed from Ocellaris, Lethe, PySPH)"
     r.check("table 2, max relative error, no shift", c["tab0"], 0.15)
     r.check(f"table 2, max relative error, shift dT = {c['best']:+.3f}", c["tab_shift"], 0.10)
     r.check("fig. 3 (a = 2.25 in) to T ~ 9, max relative error, no shift", c["fig0"], 0.10)

@@ -25,6 +25,7 @@ def main() -> int:
     s, ts = run_case("hopper", HERE / "out", sys.argv[1:])
     t = ts["t_s"]
     r = Report("hopper", HERE)
+    r.reference = "the paper's experiment and simulation (SPEC §5: deposit width 0.32 m, surface motion, contact forces)"
     w = s["deposit"]["width_m"]
     r.check("deposit width vs the paper's 0.32 m, relative error", abs(w / 0.32 - 1), 0.15)
     for g in ("L30", "A"):

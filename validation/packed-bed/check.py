@@ -31,6 +31,7 @@ def main() -> int:
     ergun = {(float(r["eps"]), float(r["U_m_s"])): float(r["value"]) for r in table if r["quantity"] == "dpdx"}
     umf_ref = next(float(r["value"]) for r in table if r["quantity"] == "U_mf" and float(r["eps"]) == 0.4)
     r = Report("packed-bed", HERE)
+    r.reference = "Ergun (1952) pressure gradient and minimum fluidisation (analytic_ergun.csv)"
     weight = (1 - 0.4) * (2500.0 - RHO) * G
     curves = {}
     for form in ("spec", "model-a"):

@@ -21,6 +21,7 @@ def main() -> int:
     ref = float(row["w_SN_m_s"])
     s, ts = run_case("settling-sphere", HERE / "out", sys.argv[1:])
     r = Report("settling-sphere", HERE)
+    r.reference = "Schiller-Naumann terminal velocity (analytic_terminal_velocity.csv), Brown & Lawler, Ferguson & Church beside it"
     r.check("terminal velocity vs Schiller-Naumann, relative error", abs(s["terminal_velocity_m_s"] / ref - 1), 0.02)
     r.check("speed spread over the last tenth of the run", s["terminal_velocity_spread_rel"], 0.01)
     r.check("water volume relative error", abs(s["water_volume_rel_error"]), 1e-6)

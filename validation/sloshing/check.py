@@ -27,6 +27,7 @@ def main() -> int:
     tc = zero_crossings(ts["t_s"], h)
     period = float(np.diff(tc).mean())
     r = Report("sloshing", HERE)
+    r.reference = "linear potential theory, omega^2 = g k tanh(k h) (analytic_sloshing_modes.csv, ../shared/validation-data)"
     r.check("period error vs linear theory", abs(period / ref - 1), 0.01)
     r.check("water volume relative error", abs(s["water_volume_rel_error"]), 1e-6)
     late = np.abs(h[ts["t_s"] > ts["t_s"][-1] - ref / 2]).max()

@@ -16,6 +16,7 @@ HERE = Path(__file__).resolve().parent
 def main() -> int:
     s, ts = run_case("still-water", HERE / "out")
     r = Report("still-water", HERE)
+    r.reference = "rest: still water must stay still (issue 3 criteria)"
     r.check("max fluid speed over the run", float(ts["fluid_max_speed_m_s"].max()), 1e-4, "m/s")
     level = max(abs(g["max_level_m"] - 0.17) for g in s["gauges"].values())
     level = max(level, max(float(np.abs(v - 0.17).max()) for k, v in ts.items() if k.startswith("gauge_")))

@@ -97,7 +97,8 @@ class Output(_Section):
     snapshot_times: list[float] = Field(default_factory=list, description="times of the snapshot figures [s]")
     contact_force_times: list[float] = Field(default_factory=list, description="times of the contact-force figures [s]")
     figures: bool = Field(True, description="write PNG figures into figures/ (needs matplotlib)")
-    paraview_interval: float = Field(0.0, ge=0, description="time between ParaView frames in paraview/ [s]; 0: none")
+    paraview_interval: float | None = Field(None, ge=0, description=(
+        "time between ParaView frames in paraview/ [s]; default: 10 output intervals; 0: none"))
     animation_interval: float = Field(0.0, ge=0, description=(
         "time between the frames of figures/animation.gif (water and beads) [s]; 0: no animation"))
     checkpoint_interval: float = Field(0.1, ge=0, description=(
