@@ -1,13 +1,14 @@
 """The paper's hopper case: wall time per simulated second and its split by phase.
 
-    python benchmarks/bench_hopper.py [--end 1.0] [--set KEY=VALUE ...]
+    python benchmarks/bench_hopper.py [--case hopper|hopper-3d] [--end 1.0] [--set KEY=VALUE ...]
 
 Runs ``dumpflow run hopper`` (a warm Numba cache: a short run first) and
 prints the wall time per simulated second, the phases' shares (DEM,
 coupling, momentum, pressure, VOF, turbulence, properties) from
 summary.json, the DEM sub-steps per fluid step, what limited the fluid step,
-and the peak memory.  Target of issue 4: 1.0 s simulated in under 60 s on
-the 2-core machine.  It asserts nothing.
+and the peak memory.  Targets: ``hopper`` (issue 4) 1.0 s simulated in under
+60 s on the 2-core machine; ``hopper-3d`` (issue 6) under 10 minutes within a
+few GiB.  It asserts nothing.
 """
 from __future__ import annotations
 
@@ -22,11 +23,12 @@ from pathlib import Path
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--case", default="hopper", choices=["hopper", "hopper-3d"])
     ap.add_argument("--end", type=float, default=1.0)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="bench_hopper_"))
-    base = [sys.executable, "-m", "dumpflow", "run", "hopper", "--no-progress"]
+    base = [sys.executable, "-m", "dumpflow", "run", args.case, "--no-progress"]
     subprocess.run(base + ["--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05"],
                    check=True, capture_output=True)
     extra = sum((["--set", o] for o in args.overrides), [])
@@ -40,10 +42,11 @@ def main():
     rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", txt).group(1)) / 1024
     s = json.loads((work / "run" / "summary.json").read_text())
     settle = s.get("settle", {})
-    print(f"hopper, {args.end} s simulated: wall {s['wall_time_s']:.1f} s (settling stage included: "
+    print(f"{args.case}, {args.end} s simulated: wall {s['wall_time_s']:.1f} s (settling stage included: "
           f"{settle.get('settle_time_s', 0):.2f} s simulated), {s['wall_time_per_simulated_s']:.1f} s per "
           f"simulated s, peak memory {rss:.0f} MB")
-    print(f"  fluid steps {s['fluid_steps']} ({s['fluid_grid']} cells), DEM steps {s['dem_steps']} "
+    print(f"  {s['n_particles']} beads + {s['n_fixed_particles']} fixed; "
+          f"fluid steps {s['fluid_steps']} ({s['fluid_grid']} cells), DEM steps {s['dem_steps']} "
           f"({s['dem_substeps_per_fluid_step']:.1f} per fluid step), last fluid step limited by {s['fluid_dt_limited_by']}")
     ph = s["phase_us_per_cell_step"]
     tot = sum(ph.values())

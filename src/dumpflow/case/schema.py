@@ -126,7 +126,7 @@ class Case(_Section):
     time: Time
     settle: Settle = Field(default_factory=Settle)
     deposit: Deposit | None = None
-    metrics: list[Literal["bed", "deposit", "terminal_velocity", "contact_extent"]] = Field(default_factory=list,
+    metrics: list[Literal["bed", "deposit", "terminal_velocity", "contact_extent", "cloud"]] = Field(default_factory=list,
                                                      description="extra results in summary.json")
 
     @model_validator(mode="after")

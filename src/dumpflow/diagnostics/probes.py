@@ -59,6 +59,37 @@ class ContactExtentProbe(Probe):
         return [float(np.abs(p.pos[live][strong, 0] - self.x0).max()), int(strong.sum())]
 
 
+class CloudProbe(Probe):
+    """The falling cloud (SPEC §5, Fig. 5): how deep its front is, how wide it is,
+    and the water's upflow inside it.  Beads below ``y_release`` count as the
+    cloud; its width is the x range holding the middle 90 % of them; the upflow
+    is the mean vertical water velocity over the wet cells the cloud occupies
+    (beads' void fraction below 0.95) [m, m, m/s]."""
+
+    columns = ["cloud_front_y_m", "cloud_width_m", "cloud_upflow_m_s", "cloud_upflow_max_m_s"]
+
+    def __init__(self, y_release):
+        self.y_release = float(y_release)
+
+    def sample(self, model):
+        p = model.particles
+        live = p.mobile & p.active & (p.pos[:, 1] < self.y_release)
+        if live.sum() < 2:
+            return [self.y_release, 0.0, 0.0, 0.0]
+        x = p.pos[live, 0]
+        lo, hi = np.percentile(x, [5, 95])
+        front = float(p.pos[live, 1].min() - p.radius[live].min())
+        f = model.fluid
+        a_p = getattr(model, "_alpha_prev", None)
+        up, upmax = 0.0, 0.0
+        if a_p is not None:
+            cloud = (a_p < 0.95) & (f.water_fraction() > 0.5)
+            if cloud.any():
+                v = f.cell_velocity()[..., 1][cloud]
+                up, upmax = float(v.mean()), float(v.max())
+        return [front, float(hi - lo), up, upmax]
+
+
 class WaterProbe(Probe):
     """Water volume and its conservation, the fastest flow, the fluid step."""
 
@@ -118,6 +149,8 @@ def build_probes(case, model) -> list[Probe]:
         probes.append(ParticleProbe())
         if "contact_extent" in case.metrics:
             probes.append(ContactExtentProbe())
+        if "cloud" in case.metrics and case.fluid is not None:
+            probes.append(CloudProbe(case.fluid_box()[1][1]))
     if case.fluid is not None:
         probes.append(WaterProbe())
         if case.dam_break is not None:
