@@ -42,6 +42,7 @@ import math
 import numpy as np
 
 from .._numba import njit
+from ..fluid.pressure.operator import face_gradient
 from .drag import drag_coefficient
 
 KAWAGUCHI = 2.0 / math.sqrt(math.pi * math.sqrt(3.0))
@@ -237,8 +238,5 @@ def pressure_gradient(p, d, pdist, open_face, g, n, out):
                 I, J, K = i + gx, j + gy, k + gz
                 if open_face[I, J, K] <= 0.0:
                     continue
-                il, jl, kl = i - (d == 0), j - (d == 1), k - (d == 2)
-                ph = p[i, j, k] if (i < nx and j < ny and k < nz) else 0.0
-                pl = p[il, jl, kl] if (il >= 0 and jl >= 0 and kl >= 0) else 0.0
                 idx = I if d == 0 else (J if d == 1 else K)
-                out[I, J, K] = (ph - pl) / pdist[idx]
+                out[I, J, K] = face_gradient(p, d, i, j, k, n, pdist[idx])

@@ -44,6 +44,16 @@ def _ix(d, e, I, J, K, s):
 
 
 @njit
+def cv_face_values(params, tp, tm, u_dn2, u_dn, u_f, u_up, u_up2):
+    """The values the two faces of a momentum control volume carry, from the
+    upwind side of each (transport tp on the plus face, tm on the minus face),
+    along a line of five velocities centred on u_f."""
+    vp = face_value(params, u_dn, u_f, u_up) if tp > 0.0 else face_value(params, u_up2, u_up, u_f)
+    vm = face_value(params, u_dn2, u_dn, u_f) if tm > 0.0 else face_value(params, u_up, u_f, u_dn)
+    return vp, vm
+
+
+@njit
 def edge_viscosity(m1, m2, m3, m4, at_wall):
     """Viscosity on an edge from its four cells [Pa s]: the harmonic mean,
     which keeps the shear stress continuous across the water-air surface
@@ -97,14 +107,7 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists
                         # transport at the two cell centres bounding the control volume
                         tp = 0.5 * (u_f + u_up) * min(rho[I, J, K] / rf, 1.0)
                         tm = 0.5 * (u_dn + u_f) * min(rho[lo] / rf, 1.0)
-                        if tp > 0.0:
-                            vp = face_value(params, u_dn, u_f, u_up)
-                        else:
-                            vp = face_value(params, U[up2], u_up, u_f)
-                        if tm > 0.0:
-                            vm = face_value(params, U[dn2], u_dn, u_f)
-                        else:
-                            vm = face_value(params, u_up, u_f, u_dn)
+                        vp, vm = cv_face_values(params, tp, tm, U[dn2], u_dn, u_f, u_up, U[up2])
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / dd[fd]
                         # normal stress at the two cell centres, per unit mass of the face's volume:
                         # mu / max(rho_f, rho_cell) keeps a water cell from driving an air face at
@@ -129,14 +132,7 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists
                         tp = (w_lo * Ue[lo_up] + w_hi * Ue[hi_up]) / (w_lo + w_hi) * min(r_p / rf, 1.0)
                         tm = (w_lo * Ue[lo] + w_hi * Ue[I, J, K]) / (w_lo + w_hi) * min(r_m / rf, 1.0)
                         u_up, u_dn = U[up], U[dn]
-                        if tp > 0.0:
-                            vp = face_value(params, u_dn, u_f, u_up)
-                        else:
-                            vp = face_value(params, U[up2], u_up, u_f)
-                        if tm > 0.0:
-                            vm = face_value(params, U[dn2], u_dn, u_f)
-                        else:
-                            vm = face_value(params, u_up, u_f, u_dn)
+                        vp, vm = cv_face_values(params, tp, tm, U[dn2], u_dn, u_f, u_up, U[up2])
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / we
                         # shear stress on the two edges bounding the control volume along e
                         mu_p = edge_viscosity(mu_alpha[I, J, K], mu_alpha[lo], mu_alpha[hi_up], mu_alpha[lo_up],

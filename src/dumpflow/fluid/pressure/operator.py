@@ -92,6 +92,16 @@ def volume_flux_divergence(u0, u1, u2, alpha_face0, alpha_face1, alpha_face2, ar
 
 
 @njit
+def face_gradient(p, d, i, j, k, n, pdist_f):
+    """(p_high - p_low) / d_f across the face (i, j, k) of axis d (compact indices),
+    p = 0 beyond an open side [Pa/m]."""
+    il, jl, kl = i - (d == 0), j - (d == 1), k - (d == 2)
+    ph = p[i, j, k] if (i < n[0] and j < n[1] and k < n[2]) else 0.0
+    pl = p[il, jl, kl] if (il >= 0 and jl >= 0 and kl >= 0) else 0.0
+    return (ph - pl) / pdist_f
+
+
+@njit
 def correct_velocity(u, d, p, rho_face, open_face, pdist, g, n, dt):
     """u_f -= dt / rho_f * dp/dx_d on every open face of axis d (p = 0 beyond an open side)."""
     nx, ny, nz = n
@@ -103,11 +113,8 @@ def correct_velocity(u, d, p, rho_face, open_face, pdist, g, n, dt):
                 I, J, K = i + gx, j + gy, k + gz
                 if open_face[I, J, K] <= 0.0:
                     continue
-                il, jl, kl = i - (d == 0), j - (d == 1), k - (d == 2)
-                ph = p[i, j, k] if (i < nx and j < ny and k < nz) else 0.0
-                pl = p[il, jl, kl] if (il >= 0 and jl >= 0 and kl >= 0) else 0.0
                 idx = I if d == 0 else (J if d == 1 else K)
-                u[I, J, K] -= dt / rho_face[I, J, K] * (ph - pl) / pdist[idx]
+                u[I, J, K] -= dt / rho_face[I, J, K] * face_gradient(p, d, i, j, k, n, pdist[idx])
 
 
 class PressureProblem:
