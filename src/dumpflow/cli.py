@@ -118,7 +118,7 @@ def _cmd_check(args) -> int:
               f"({'fine' if d['cell_size_ok_for_void_fraction'] else 'TOO SMALL'} for the CIC void fraction), "
               f"drag {res['case']['coupling']['drag']['law']}, form {res['case']['coupling']['drag_form']}")
     if "mobile_particles" not in d:
-        print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB")
+        print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds ~150-250 MB)")
         return 0
     print(f"mobile particles      {d['mobile_particles']}")
     print(f"fixed particles       {d['fixed_particles']}")
@@ -129,7 +129,7 @@ def _cmd_check(args) -> int:
     print(f"  damping ratios      normal {d['damping_ratio_normal']:.2f}, tangential {d['damping_ratio_tangential']:.2f}")
     print(f"DEM steps             {d['dem_steps']} ({d['particle_steps']:.3g} particle-steps)")
     print(f"neighbour cells       {d['neighbor_cells']} (skin {d['neighbor_skin_m']:.3g} m)")
-    print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB")
+    print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds ~150-250 MB)")
     return 0
 
 
