@@ -355,11 +355,10 @@ class Simulation:
         summary = self.summary()
         write_json(self.out / "summary.json", summary)
         try:
-            import tomli_w
-            from .output.files import _drop_none, _jsonable
+            from .output.files import toml_text
             from .output.history import write_history
             write_history(self.out / "history.h5", self.header, self.rows, summary,
-                          tomli_w.dumps(_jsonable(_drop_none(self.case.model_dump(mode="json")))))
+                          toml_text(self.case.model_dump(mode="json")))
         except ImportError:          # h5py is a dependency; a broken install still keeps the CSV
             pass
         if self.snapshots or self.frames:

@@ -64,6 +64,24 @@ def axis_weights(coords, x):
 
 
 @njit
+def point_weights(ax, ay, az, x, y, z, flat):
+    """Linear (CIC) weights of a point on the nodes ax, ay, az (a flat axis: node 0 only):
+    (i0, i1, wx, j0, j1, wy, k0, k1, wz), the weight of node 1 along each axis."""
+    i0, i1, wx = axis_weights(ax, x)
+    j0, j1, wy = axis_weights(ay, y)
+    if flat:
+        return i0, i1, wx, j0, j1, wy, 0, 0, 0.0
+    k0, k1, wz = axis_weights(az, z)
+    return i0, i1, wx, j0, j1, wy, k0, k1, wz
+
+
+@njit
+def inside(x, y, z, fx, fy, fz, flat):
+    """Whether a point lies in the box of the grid's faces (a flat axis is ignored)."""
+    return fx[0] <= x <= fx[-1] and fy[0] <= y <= fy[-1] and (flat or fz[0] <= z <= fz[-1])
+
+
+@njit
 def kawaguchi_void_fraction(e2):
     """Volumetric void fraction of a 2D (one-layer) bed from the areal one, SPEC §2."""
     s = max(1.0 - e2, 0.0)
@@ -79,16 +97,11 @@ def void_fraction(pos, radius, active, cx, cy, cz, fx, fy, fz, area_xy, volume, 
         if not active[p]:
             continue
         x, y, z = pos[p, 0], pos[p, 1], pos[p, 2]
-        if x < fx[0] or x > fx[-1] or y < fy[0] or y > fy[-1] or (not flat and (z < fz[0] or z > fz[-1])):
+        if not inside(x, y, z, fx, fy, fz, flat):
             continue
         r = radius[p]
         m = math.pi * r * r if flat else 4.0 / 3.0 * math.pi * r ** 3
-        i0, i1, wx = axis_weights(cx, x)
-        j0, j1, wy = axis_weights(cy, y)
-        if flat:
-            k0, k1, wz = 0, 0, 0.0
-        else:
-            k0, k1, wz = axis_weights(cz, z)
+        i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(cx, cy, cz, x, y, z, flat)
         for a, wa in ((i0, 1.0 - wx), (i1, wx)):
             for b, wb in ((j0, 1.0 - wy), (j1, wy)):
                 for c, wc in ((k0, 1.0 - wz), (k1, wz)):
@@ -109,21 +122,12 @@ def void_fraction(pos, radius, active, cx, cy, cz, fx, fy, fz, area_xy, volume, 
 
 
 @njit
-def _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat):
-    """Padded indices and weights of the (up to 8) faces of axis d around a point,
-    closed faces dropped and the rest renormalised; total weight 0 if all are closed."""
+def _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat, idx, w):
+    """Padded indices (into ``idx``, 8 x 3) and weights (``w``, 8) of the faces of axis d
+    around a point, closed faces dropped and the rest renormalised; all 0 if all are closed."""
     gx, gy, gz = g
-    ax = fx if d == 0 else cx
-    ay = fy if d == 1 else cy
-    az = fz if d == 2 else cz
-    i0, i1, wx = axis_weights(ax, x)
-    j0, j1, wy = axis_weights(ay, y)
-    if flat:
-        k0, k1, wz = 0, 0, 0.0
-    else:
-        k0, k1, wz = axis_weights(az, z)
-    idx = np.zeros((8, 3), np.int64)
-    w = np.zeros(8)
+    i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(fx if d == 0 else cx, fy if d == 1 else cy,
+                                                        fz if d == 2 else cz, x, y, z, flat)
     q = 0
     tot = 0.0
     for a, wa in ((i0, 1.0 - wx), (i1, wx)):
@@ -138,7 +142,6 @@ def _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat):
     if tot > 0.0:
         for q in range(8):
             w[q] /= tot
-    return idx, w, tot
 
 
 @njit
@@ -159,6 +162,11 @@ def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, act
     rate_p = 0.0
     # sum of K per cell: the fluid of a cell relaxes towards all of its beads at once
     ksum = np.zeros(alpha.shape)
+    # the face stencils of one particle, per axis: gathered from, then scattered back to
+    idx = np.zeros((3, 8, 3), np.int64)
+    w = np.zeros((3, 8))
+    uf = np.zeros(3)
+    gp = np.zeros(3)
     for p in range(len(radius)):
         force[p, 0] = 0.0
         force[p, 1] = 0.0
@@ -166,15 +174,10 @@ def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, act
         if not active[p]:          # fixed beads too: they hold the water back (their force is not used)
             continue
         x, y, z = pos[p, 0], pos[p, 1], pos[p, 2]
-        if x < fx[0] or x > fx[-1] or y < fy[0] or y > fy[-1] or (not flat and (z < fz[0] or z > fz[-1])):
+        if not inside(x, y, z, fx, fy, fz, flat):
             continue
         # water fraction and void fraction at the particle (cell-centred CIC)
-        i0, i1, wx = axis_weights(cx, x)
-        j0, j1, wy = axis_weights(cy, y)
-        if flat:
-            k0, k1, wz = 0, 0, 0.0
-        else:
-            k0, k1, wz = axis_weights(cz, z)
+        i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(cx, cy, cz, x, y, z, flat)
         Fp = 0.0
         ap = 0.0
         for a, wa in ((i0, 1.0 - wx), (i1, wx)):
@@ -186,15 +189,15 @@ def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, act
         if Fp <= 0.0:
             continue
         # fluid velocity and pressure gradient at the particle (staggered CIC)
-        uf = np.zeros(3)
-        gp = np.zeros(3)
+        uf[:] = 0.0
+        gp[:] = 0.0
         ndim = 2 if flat else 3
         for d in range(ndim):
-            idx, w, tot = _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, opens[d], flat)
+            _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, opens[d], flat, idx[d], w[d])
             for q in range(8):
-                if w[q] > 0.0:
-                    uf[d] += w[q] * vels[d][idx[q, 0], idx[q, 1], idx[q, 2]]
-                    gp[d] += w[q] * grads[d][idx[q, 0], idx[q, 1], idx[q, 2]]
+                if w[d, q] > 0.0:
+                    uf[d] += w[d, q] * vels[d][idx[d, q, 0], idx[d, q, 1], idx[d, q, 2]]
+                    gp[d] += w[d, q] * grads[d][idx[d, q, 0], idx[d, q, 1], idx[d, q, 2]]
         rel = 0.0
         for d in range(3):
             rel += (tmask[d] * (uf[d] - vel[p, d])) ** 2
@@ -211,11 +214,10 @@ def fluid_forces(law, alpha_power, pos, vel, volume_p, mass, radius, mobile, act
             force[p, d] = fd - Fp * volume_p[p] * gp[d]
             total[d] += fd
             # the reaction on the faces, with the same weights
-            idx, w, tot = _face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, opens[d], flat)
             for q in range(8):
-                if w[q] > 0.0:
-                    I, J, K3 = idx[q, 0], idx[q, 1], idx[q, 2]
-                    srcs[d][I, J, K3] -= fd * w[q] / fvols[d][I, J, K3]
+                if w[d, q] > 0.0:
+                    I, J, K3 = idx[d, q, 0], idx[d, q, 1], idx[d, q, 2]
+                    srcs[d][I, J, K3] -= fd * w[d, q] / fvols[d][I, J, K3]
     rate_f = 0.0
     for I in range(ksum.shape[0]):
         for J in range(ksum.shape[1]):

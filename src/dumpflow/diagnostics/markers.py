@@ -8,19 +8,17 @@ from __future__ import annotations
 import numpy as np
 
 from .._numba import njit, njit_parallel, prange
-from ..coupling.exchange import axis_weights
+from ..coupling.exchange import point_weights
 
 
 @njit
 def _component_at(x, y, z, u, ax, ay, az, g, flat):
     """One velocity component, linear between its faces, at a point (no allocation)."""
     gx, gy, gz = g
-    i0, i1, wx = axis_weights(ax, x)
-    j0, j1, wy = axis_weights(ay, y)
+    i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(ax, ay, az, x, y, z, flat)
     if flat:
         return ((1 - wx) * ((1 - wy) * u[i0 + gx, j0 + gy, 0] + wy * u[i0 + gx, j1 + gy, 0])
                 + wx * ((1 - wy) * u[i1 + gx, j0 + gy, 0] + wy * u[i1 + gx, j1 + gy, 0]))
-    k0, k1, wz = axis_weights(az, z)
     v = 0.0
     for a, wa in ((i0, 1.0 - wx), (i1, wx)):
         for b, wb in ((j0, 1.0 - wy), (j1, wy)):

@@ -59,7 +59,12 @@ def write_json(path, data: dict) -> Path:
 
 
 def write_toml(path, data: dict) -> Path:
-    return write_atomic(path, tomli_w.dumps(_jsonable(_drop_none(data))))
+    return write_atomic(path, toml_text(data))
+
+
+def toml_text(data: dict) -> str:
+    """A case (or any table) as TOML text: None left out, NumPy values made plain."""
+    return tomli_w.dumps(_jsonable(_drop_none(data)))
 
 
 def _drop_none(x):
