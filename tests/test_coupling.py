@@ -9,7 +9,7 @@ import pytest
 
 from dumpflow.coupling.drag import (DiFelice, ErgunWenYu, SchillerNaumann, di_felice, ergun_wen_yu,
                                     schiller_naumann)
-from dumpflow.coupling.exchange import kawaguchi_void_fraction
+from dumpflow.coupling.void_fraction import Kawaguchi
 from dumpflow.errors import DumpflowError
 
 MU, RHO, D = 1.0e-3, 1000.0, 0.005
@@ -28,8 +28,33 @@ def spec_beta(a, rel):
 @pytest.mark.parametrize("a", [0.4, 0.6, 0.8, 0.81, 0.9, 0.999])
 @pytest.mark.parametrize("rel", [1e-3, 0.05, 0.5, 3.0])
 def test_ergun_wen_yu_is_spec_section_2(a, rel):
-    K = ergun_wen_yu(ErgunWenYu().params(), a, D, VP, rel, MU, RHO)
+    K = ergun_wen_yu(ErgunWenYu(form="as-printed").params(), a, D, VP, rel, MU, RHO)
     assert K == pytest.approx(spec_beta(a, rel) * VP / (1 - a), rel=1e-12)
+    # model A (the default): the Ergun branch times a (Gidaspow), Wen-Yu as printed
+    K_a = ergun_wen_yu(ErgunWenYu().params(), a, D, VP, rel, MU, RHO)
+    assert K_a == pytest.approx(K * (a if a <= 0.8 else 1.0), rel=1e-12)
+
+
+def test_arctan_blend_is_continuous_and_joins_the_branches():
+    """Huilin & Gidaspow (2003): at the switch the blend is the mean of the two branches;
+    0.1 away it is within 5 % of the branch on that side (1.2 % weight of the other);
+    it has no jump (the step drops K 3.4x at a = 0.8 for these beads)."""
+    law_b = ErgunWenYu(blend="arctan").params()
+    law_s = ErgunWenYu().params()
+    rel = 0.2
+    below = ergun_wen_yu(law_s, 0.8, D, VP, rel, MU, RHO)
+    above = ergun_wen_yu(law_s, 0.8 + 1e-12, D, VP, rel, MU, RHO)
+    assert below / above > 3.0                      # the step's jump
+    from dumpflow.coupling.drag import ergun_wen_yu_blend
+    mid = ergun_wen_yu_blend(law_b, 0.8, D, VP, rel, MU, RHO)
+    assert mid == pytest.approx(0.5 * (below + above), rel=1e-9)
+    assert ergun_wen_yu_blend(law_b, 0.7, D, VP, rel, MU, RHO) == pytest.approx(
+        ergun_wen_yu(law_s, 0.7, D, VP, rel, MU, RHO), rel=0.05)
+    assert ergun_wen_yu_blend(law_b, 0.9, D, VP, rel, MU, RHO) == pytest.approx(
+        ergun_wen_yu(law_s, 0.9, D, VP, rel, MU, RHO), rel=0.05)
+    a = np.linspace(0.6, 0.95, 3501)
+    k = np.array([ergun_wen_yu_blend(law_b, x, D, VP, rel, MU, RHO) for x in a])
+    assert np.abs(np.diff(k) / k[1:]).max() < 0.02         # steepest: ~1 % per 1e-4 of a (the step: 240 %)
 
 
 def test_single_sphere_limits_agree():
@@ -49,9 +74,10 @@ def test_single_sphere_limits_agree():
 def test_kawaguchi_conversion():
     """e3 = 1 - 2/sqrt(pi sqrt 3) (1 - e2)^1.5: empty stays 1; hexagonal packing of
     circles (1 - e2 = pi / (2 sqrt 3)) gives the 3D close packing of spheres, pi / (3 sqrt 2)."""
-    assert kawaguchi_void_fraction(1.0) == 1.0
+    conv = Kawaguchi(D).convert
+    assert conv(np.array(1.0)) == 1.0
     hex2 = math.pi / (2 * math.sqrt(3))
-    assert 1 - kawaguchi_void_fraction(1 - hex2) == pytest.approx(math.pi / (3 * math.sqrt(2)), rel=1e-3)
+    assert 1 - conv(np.array(1 - hex2)) == pytest.approx(math.pi / (3 * math.sqrt(2)), rel=1e-3)
 
 
 def _coupled_box(n=30, seed=3):
@@ -70,15 +96,37 @@ def _coupled_box(n=30, seed=3):
 
 
 def test_particles_gain_the_momentum_the_fluid_loses():
+    """The drag impulse the beads received in their DEM sub-steps (implicit, with u_f
+    and K frozen) is what the fluid's faces lose in the same step, to round-off."""
     case, m = _coupled_box()
     rng = np.random.default_rng(0)
     p = m.particles
     p.vel[p.mobile, :2] = rng.normal(0, 0.2, (p.n_mobile, 2))
     m.advance_to(0.03)                                  # a moving fluid and moving beads
-    m.exchange()
-    fluid_gain = np.array([(m.fluid.state.source[d] * m.face_volume[d]).sum() for d in range(3)])
-    assert np.abs(m.drag_total).max() > 1e-4              # there is an exchange to balance
-    assert np.allclose(fluid_gain, -m.drag_total, rtol=1e-12, atol=1e-15)
+    m.step()
+    dt = m.dt
+    fluid_gain = np.array([(m.fluid.state.source[d] * m.face_volume[d]).sum() for d in range(3)]) * dt
+    bead_gain = p.drag_impulse[p.mobile & p.active].sum(axis=0)
+    assert np.abs(bead_gain).max() > 1e-6                 # there is an exchange to balance
+    assert np.allclose(bead_gain, m.drag_total, rtol=1e-12, atol=1e-18)
+    assert np.allclose(fluid_gain, -m.drag_total, rtol=1e-12, atol=1e-18)
+
+
+def test_implicit_drag_relaxes_a_bead_without_overshoot():
+    """A bead in still water with gravity off, given 1 m/s: each DEM sub-step is
+    v <- v / (1 + dt K/m), so after the step v = v0 / (1 + c)^n exactly, even at
+    c = dt K / m = 5 where an explicit step would reverse the bead (1 - 5 < -1)."""
+    from dumpflow.model import DEMModel
+    from dumpflow.particles.particle_set import ParticleSet
+    p = ParticleSet(np.array([[0.05, 0.05, 0.0]]), 0.0025, 2500.0, vel=np.array([[1.0, 0.0, 0.0]]))
+    dem = DEMModel(p, [], gravity=(0, 0, 0), dimension=2, domain=((0, 0, 0), (0.1, 0.1, 0)))
+    K = 5.0 * p.mass[0] / dem.dt
+    p.drag_k[0] = K
+    dem.step(4)
+    c = dem.dt * K / p.mass[0]
+    assert p.vel[0, 0] == pytest.approx(1.0 / (1 + c) ** 4, rel=1e-12) and p.vel[0, 0] > 0
+    # and the impulse it reports is the momentum it lost
+    assert p.drag_impulse[0, 0] == pytest.approx(p.mass[0] * (p.vel[0, 0] - 1.0), rel=1e-12)
 
 
 def test_settling_bead_reaches_the_terminal_velocity_of_its_drag_law(tmp_path):
@@ -112,10 +160,10 @@ def test_packed_bed_pressure_gradient_against_ergun():
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation" / "packed-bed"))
     from bed import pressure_gradient
     ref = 1986.49
-    g_a, eps, a_grid = pressure_gradient(0.02, 0.40, t_end=0.2, drag_form="model-a")
+    g_a, eps, a_grid = pressure_gradient(0.02, 0.40, t_end=0.2)          # the default: model A
     assert eps == pytest.approx(0.40) and a_grid == pytest.approx(0.40, abs=0.005)
     assert g_a == pytest.approx(ref, rel=0.05)
-    g_s, _, _ = pressure_gradient(0.02, 0.40, t_end=0.2, drag_form="spec")
+    g_s, _, _ = pressure_gradient(0.02, 0.40, t_end=0.2, drag=ErgunWenYu(form="as-printed"))
     assert g_s == pytest.approx(ref / 0.40, rel=0.05)
 
 

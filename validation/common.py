@@ -70,11 +70,18 @@ class Report:
                               "unit": unit, "pass": ok})
         return ok
 
+    def info(self, name: str, value: float, limit: float, unit: str = "", kind: str = "<=") -> bool:
+        """A criterion measured and reported (a named option's, a known miss) that does not decide
+        the check's pass."""
+        ok = self.check(name, value, limit, unit, kind)
+        self.criteria[-1]["counts"] = False
+        return ok
+
     def note(self, text: str) -> None:
         self.notes.append(text)
 
     def write(self) -> int:
-        passed = all(c["pass"] for c in self.criteria)
+        passed = all(c["pass"] for c in self.criteria if c.get("counts", True))
         rep = {"case": self.case, "reference": self.reference, "git": git_hash(),
                "date": _dt.datetime.now().isoformat(timespec="seconds"),
                "pass": passed, "criteria": self.criteria, "figures": self.figures, "notes": self.notes,
@@ -85,7 +92,7 @@ class Report:
                  "| criterion | value | limit | result |", "|---|---|---|---|"]
         for c in self.criteria:
             lines.append(f"| {c['criterion']} | {c['value']:.4g} {c['unit']} | {c['kind']} {c['limit']:.4g} {c['unit']} | "
-                         f"{'pass' if c['pass'] else 'FAIL'} |")
+                         f"{'pass' if c['pass'] else 'FAIL'}{'' if c.get('counts', True) else ' (reported, not counted)'} |")
         if self.figures:
             lines += ["", "## figures", ""] + [f"- {k}: {v}" for k, v in self.figures.items()]
         for img in self.images:

@@ -25,6 +25,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a case key, e.g. --set time.end=0.5 (repeatable; values are TOML)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar or log lines")
+    r.add_argument("--seeds", type=int, default=None, metavar="N", help=(
+        "run an ensemble of N members (particles.insertion.seed = the case's seed, +1, ...) into OUT/seed-S/ "
+        "and write OUT/ensemble.json: mean, standard deviation, min, max of every summary number"))
 
     c = sub.add_parser("check", help="print the resolved case and derived numbers",
                        description="Validate a case and print it with every default filled in, plus the "
@@ -116,7 +119,7 @@ def _cmd_check(args) -> int:
     if "cell_to_particle_diameter" in d:
         print(f"coupling              smallest cell = {d['cell_to_particle_diameter']:.2f} particle diameters "
               f"({'fine' if d['cell_size_ok_for_void_fraction'] else 'TOO SMALL'} for the CIC void fraction), "
-              f"drag {res['case']['coupling']['drag']['law']}, form {res['case']['coupling']['drag_form']}")
+              f"drag {res['case']['coupling']['drag']['law']}, form {res['case']['coupling']['drag'].get('form', '-')}")
     if "mobile_particles" not in d:
         print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds ~150-250 MB)")
         return 0
@@ -140,6 +143,13 @@ def _cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / case.name
     if out.exists() and not out.is_dir():
         raise DumpflowError(f"--out {out}: exists and is not a folder")
+    if args.seeds is not None:
+        from .ensemble import describe, run_ensemble
+        res = run_ensemble(args.case, args.overrides, args.seeds, out, progress=not args.no_progress)
+        for line in describe(res["statistics"]):
+            print(line)
+        print(f"ensemble of {res['n_members']} in {out}/ (ensemble.json, seed-*/)")
+        return 0
     model = build_model(case)
     if case.particles is not None:
         dem = getattr(model, "dem", model)

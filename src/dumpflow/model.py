@@ -88,7 +88,7 @@ class DEMModel:
             self.contact.params(), self.rolling.params(),
             self.dt, self.gravity, p.external_force, p.force, p.torque, p.contact_force,
             self.tmask, self.rmask, self.lower, self.upper, self.grid.lower, 1.0 / self.grid.size,
-            self.grid.shape, self.skin, self.v_max, p.lost)
+            self.grid.shape, self.skin, self.v_max, p.lost, p.drag_k, p.drag_vel, p.drag_impulse)
         self.neighbors = nl
         self.steps += done
         self.rebuilds += rebuilds

@@ -308,6 +308,8 @@ class Simulation:
             s.update({"dem_substeps_per_fluid_step": c.dem_substeps / steps,
                       "void_fraction_min": float(m.state.alpha[m.grid.interior()].min()),
                       "cells_raised_to_alpha_min": int(c.alpha_raised),
+                      "fluid_steps_limited_by": dict(sorted(c.limit_steps.items(), key=lambda kv: -kv[1])),
+                      "slab_depth_m": c.slab_depth, "void_fraction_rule": c.representation.name,
                       "wall_time_per_simulated_s": self.wall_time / max(m.time, 1e-12)})
 
     def _particle_summary(self, s: dict) -> None:
@@ -342,7 +344,9 @@ class Simulation:
         if "deposit" in c.metrics and live.any() and c.deposit is not None:
             d = c.deposit
             diam = 2.0 * float(p.radius[mob].max())
-            s["deposit"] = deposit_metrics(p.pos[live, 0], y, r, d.floor_y, d.bin_width or diam,
+            top = d.max_y if d.max_y is not None else (c.fluid_box()[1][1] if c.fluid else c.domain.upper[1])
+            dep = y <= top
+            s["deposit"] = deposit_metrics(p.pos[live, 0][dep], y[dep], r[dep], d.floor_y, d.bin_width or diam,
                                            d.min_thickness or diam, (c.domain.lower[0], c.domain.upper[0]))
 
     def write_timeseries(self) -> None:

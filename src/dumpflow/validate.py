@@ -70,7 +70,8 @@ def run_validation(report_dir: Path | None = None, cases: list[str] | None = Non
             continue
         lines += [f"reference: {r['reference']}", "", "| criterion | value | limit | result |", "|---|---|---|---|"]
         lines += [f"| {c['criterion']} | {c['value']:.4g} {c['unit']} | {c['kind']} {c['limit']:.4g} {c['unit']} | "
-                  f"{'pass' if c['pass'] else 'FAIL'} |" for c in r["criteria"]]
+                  f"{'pass' if c['pass'] else 'FAIL'}{'' if c.get('counts', True) else ' (reported)'} |"
+                  for c in r["criteria"]]
         lines += [f"- {n}" for n in r["notes"][:6]]
         lines += [f"\n![{r['case']}]({os.path.relpath(img, out)})" for img in r["images"]]
     write_atomic(out / "REPORT.md", "\n".join(lines) + "\n")

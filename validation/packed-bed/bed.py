@@ -33,7 +33,7 @@ def lattice(eps: float):
     return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()]), eps_true, (BED[0], BED[0] + ny * s)
 
 
-def model(U: float, eps: float, cell=None, drag=None, drag_form="spec"):
+def model(U: float, eps: float, cell=None, drag=None):
     pos, eps_true, bed = lattice(eps)
     WIDTH = NX * D * (np.pi / 6 / (1 - eps)) ** (1 / 3)
     cell = cell or WIDTH / 4
@@ -50,7 +50,7 @@ def model(U: float, eps: float, cell=None, drag=None, drag_form="spec"):
                             "-y": "inlet", "+y": "open"},
                   "inflow_velocity": U, "turbulence": {"model": "laminar"},
                   "properties": {"water_density": RHO, "water_viscosity": MU}}})
-    return CoupledModel(dem, build_fluid(case), drag=drag, drag_form=drag_form), eps_true, bed
+    return CoupledModel(dem, build_fluid(case), drag=drag), eps_true, bed
 
 
 def pressure_gradient(U: float, eps: float, t_end=0.3, **kw):

@@ -155,8 +155,14 @@ def _build_model(case: Case, particles: ParticleSet | None = None):
         return dem
     from ..coupling.coupler import CoupledModel
     c = case.coupling
-    return CoupledModel(dem, build_fluid(case), drag=c.drag, slab_depth=c.slab_depth, alpha_min=c.alpha_min,
-                        min_cell_diameters=c.min_cell_diameters, drag_form=c.drag_form)
+    p = dem.particles
+    try:
+        rep = c.representation(case.dimension, p.n_mobile, 2.0 * float(p.radius[p.mobile].max()))
+    except ValueError as e:
+        raise DumpflowError(str(e)) from None
+    return CoupledModel(dem, build_fluid(case), drag=c.drag, representation=rep, alpha_min=c.alpha_min,
+                        min_cell_diameters=c.min_cell_diameters, reaction_relaxation=c.reaction_relaxation,
+                        bead_courant=c.bead_courant, max_void_change=c.max_void_change)
 
 
 def build_dem(case: Case, particles: ParticleSet | None = None) -> DEMModel:

@@ -134,17 +134,64 @@ class FluidSpec(_Section):
         return self
 
 
+class RealLoad(_Section):
+    """What the 2D particles stand for: the real ``count`` of particles in a tank ``depth`` deep."""
+
+    count: float = Field(..., gt=0, description="number of real particles the 2D ones stand for [-]")
+    depth: float = Field(..., gt=0, description="depth of the real tank across the flat axis [m]")
+
+
 class CouplingSpec(_Section):
-    """How the particles and the water act on each other (SPEC §2)."""
+    """How the particles and the water act on each other (SPEC §2).
+
+    In 2D each particle stands for the material of a slab across the flat axis:
+    ``slab_depth`` [m] directly, or ``represents`` (the real count and tank depth:
+    slab depth = depth x count_2D / count); default one particle diameter.
+    ``void_fraction_2d``: 'slab' (the particles' volume per slab volume: void
+    fraction, drag, pressure-gradient force and reaction in one volume) or
+    'kawaguchi' (the areal fraction converted by Kawaguchi et al. 1995)."""
 
     drag: DragSpec = Field(default_factory=ErgunWenYu)
     slab_depth: float | None = Field(None, gt=0, description=(
-        "2D: depth of the particle layer the fluid force is spread over [m]; default: the particle diameter"))
+        "2D: depth of the slab each particle's material stands for [m]; default: the particle diameter"))
+    represents: RealLoad | None = Field(None, description=(
+        "2D: the real particle count and tank depth the 2D particles stand for (sets slab_depth)"))
+    void_fraction_2d: Literal["slab", "kawaguchi"] = Field("slab", description=(
+        "2D void fraction: 'slab' (volume per slab) or 'kawaguchi' (areal, converted)"))
     alpha_min: float = Field(0.25, gt=0, lt=1, description="smallest void fraction the fluid accepts [-]")
     min_cell_diameters: float = Field(1.5, gt=0, description="smallest fluid cell, in particle diameters [-]")
-    drag_form: Literal["spec", "model-a"] = Field("spec", description=(
-        "'spec': SPEC §2's beta as printed (with eq. 7 it gives Ergun / a in a packed bed); "
-        "'model-a': beta times a, consistent with eq. 7 and -V_p grad P (gives Ergun)"))
+    reaction_relaxation: float = Field(1.0, gt=0, le=2, description=(
+        "largest dt sum K / (rho a V) of a cell's water in one step (the explicit reaction; 1: monotone) [-]"))
+    bead_courant: float = Field(0.5, gt=0, le=1, description="largest bead displacement per fluid step, in cells [-]")
+    max_void_change: float = Field(0.05, gt=0, le=0.5, description="largest void-fraction change of a cell per step [-]")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed(cls, data):
+        if isinstance(data, dict) and "drag_form" in data:
+            raise ValueError("coupling.drag_form is now coupling.drag.form: 'model-a' (default, consistent) or "
+                             "'as-printed' (SPEC §2 to the letter), e.g. coupling.drag = {law = 'ergun-wen-yu', "
+                             "form = 'as-printed'}")
+        return data
+
+    @model_validator(mode="after")
+    def _one_depth(self):
+        if self.slab_depth is not None and self.represents is not None:
+            raise ValueError("coupling: give slab_depth or represents, not both")
+        return self
+
+    def representation(self, dimension: int, n_mobile: int, diameter: float):
+        """The void-fraction rule of the case (``coupling.void_fraction``)."""
+        from ..coupling.void_fraction import Kawaguchi, Slab, Volume
+        if dimension == 3:
+            if self.slab_depth is not None or self.represents is not None:
+                raise ValueError("coupling.slab_depth / coupling.represents are for 2D cases only")
+            return Volume()
+        depth = self.slab_depth
+        if self.represents is not None:
+            depth = self.represents.depth * n_mobile / self.represents.count
+        depth = depth if depth is not None else diameter
+        return (Slab if self.void_fraction_2d == "slab" else Kawaguchi)(depth)
 
 
 class Gauge(_Section):

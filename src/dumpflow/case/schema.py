@@ -86,6 +86,9 @@ class Deposit(_Section):
     ``min_thickness`` thick, height = its greatest thickness, on x bins of ``bin_width``."""
 
     floor_y: float = 0.0
+    max_y: float | None = Field(None, description=(
+        "particles above this height are not deposit (still in the hopper) [m]; default: the top of the "
+        "fluid grid, or of the domain without a fluid"))
     bin_width: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
     min_thickness: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
 

@@ -1,83 +1,105 @@
 """CoupledModel: the particles and the water, two ways (SPEC §2-3).
 
-One coupled step, as named phases:
+One coupled step, in order, as named phases:
 
-    1. void fraction   a from the particles (``exchange.void_fraction``), d(a)/dt
-                       from the last two steps
-    2. exchange        fluid velocity, pressure gradient and water fraction at each
-                       particle; its force f_p; the drag reaction on the faces
-    3. fluid step      free surface, properties, momentum (with the reaction as its
-                       source), projection with div(a u) = -d(a)/dt, turbulence
-                       (``fluid.model.FluidModel.step``)
-    4. DEM sub-steps   n = ceil(dt_fluid / dt_DEM) steps of dt_fluid / n, the fluid
-                       force held fixed over them (so the exchange balances exactly)
+    1. exchange        at the particles' positions x^n: the water's velocity, pressure
+                       gradient and water fraction at each particle, its drag coefficient
+                       K_p (``exchange.fluid_at_particles``), frozen over the step
+    2. time step       the fluid's limits and the coupling's (bead Courant number, the
+                       explicit reaction's relaxation, void-fraction change): one dt
+    3. DEM sub-steps   n = ceil(dt / dt_DEM_max) steps of dt / n, drag implicit in each
+                       (``particles.integrator``), pressure-gradient force held; each
+                       bead adds up the drag impulse it received
+    4. void fraction   a^(n+1) from x^(n+1) (``void_fraction``) and the volume source
+                       F (a^(n+1) - a^n) / dt, the change the projection must see over
+                       this very step (not last step's)
+    5. reaction        -J_p / dt on the faces that gave u_f (``exchange.spread_reaction``):
+                       the fluid loses exactly what the beads gained
+    6. fluid step      free surface, properties, momentum (the reaction its source),
+                       projection with div(a u) = -da/dt, turbulence
+                       (``fluid.model.FluidModel.advance_step``)
 
-The fluid step sets the pace (its adaptive dt), the DEM fills it.
+The fluid step sets the pace (its adaptive dt), the DEM fills it.  The
+step's limits are stability margins: with the drag implicit on the beads no
+bead limit from K remains; the fluid's reaction is explicit, and the water of
+a cell must not relax towards its beads by more than ``reaction_relaxation``
+(dt sum K / (rho a V) <= 1: monotone) in one step.
 """
 from __future__ import annotations
 
 import math
+import time as _time
 
 import numpy as np
 
 from ..errors import DumpflowError
+from ..grid import fill_scalar_ghosts
 from .drag import ErgunWenYu
-from .exchange import fluid_forces, pressure_gradient, void_fraction
+from .exchange import fluid_at_particles, pressure_gradient, spread_reaction
+from .interpolation import cic_grid
+from .void_fraction import Slab, Volume, spread_solid
 
 
 class CoupledModel:
     """A DEMModel and a FluidModel joined by a drag law.
 
-    ``drag``: ErgunWenYu | DiFelice | SchillerNaumann; ``slab_depth`` [m]: in
-    2D the depth of the particle layer the fluid force is spread over
-    (default: the largest particle diameter); ``alpha_min``: the smallest void
-    fraction the fluid accepts (a denser cell is raised to it and counted);
-    ``min_cell_diameters``: cells smaller than this many particle diameters
-    are refused (CIC needs ~1.5); ``drag_form``: "spec" (SPEC §2 as printed) or
-    "model-a" (K times a, consistent with eq. 7 and -V_p grad P: see exchange.py).
+    ``drag``: ErgunWenYu | DiFelice | SchillerNaumann; ``representation``: what a
+    particle stands for in the void fraction (``void_fraction.Volume`` in 3D;
+    ``Slab(depth)`` (default: one particle diameter deep) or ``Kawaguchi(depth)``
+    in 2D); ``alpha_min``: the smallest void fraction the fluid accepts (a denser
+    cell is raised to it and counted); ``min_cell_diameters``: cells smaller than
+    this many particle diameters are refused (CIC needs ~1.5);
+    ``reaction_relaxation``, ``bead_courant``, ``max_void_change``: the step's
+    stability margins (see the module docstring).
     """
 
-    def __init__(self, dem, fluid, drag=None, slab_depth=None, alpha_min=0.25, min_cell_diameters=1.5,
-                 drag_form="spec"):
+    def __init__(self, dem, fluid, drag=None, representation=None, alpha_min=0.25, min_cell_diameters=1.5,
+                 reaction_relaxation=1.0, bead_courant=0.5, max_void_change=0.05):
         self.dem, self.fluid = dem, fluid
-        if drag_form not in ("spec", "model-a"):
-            raise DumpflowError(f"coupling.drag_form = {drag_form!r}: use 'spec' or 'model-a'")
-        self.drag_form = drag_form
-        self._alpha_power = 1.0 if drag_form == "model-a" else 0.0
-        self.max_void_change = 0.05
         self.drag = drag or ErgunWenYu()
         self._law = self.drag.params()
         gr = fluid.grid
         p = dem.particles
         dmax = 2.0 * float(p.radius[p.mobile].max())
         self.flat = gr.flat_z
-        self.slab_depth = float(slab_depth if slab_depth is not None else dmax)
+        if representation is None:
+            representation = Slab(dmax) if self.flat else Volume()
+        if self.flat == (representation.depth is None):
+            raise DumpflowError(f"the void fraction rule {representation.name!r} is for "
+                                f"{'3D' if representation.depth is None else '2D'} cases")
+        self.representation = representation
+        self.slab_depth = representation.depth
         self.alpha_min = float(alpha_min)
+        self.reaction_relaxation = float(reaction_relaxation)
+        self.bead_courant = float(bead_courant)
+        self.max_void_change = float(max_void_change)
         check_cell_size(gr, dmax, min_cell_diameters)
-        self.cx, self.cy, self.cz = (np.ascontiguousarray(c) for c in gr.centres)
-        self.fx, self.fy, self.fz = (np.ascontiguousarray(f) for f in gr.faces)
+        self.cic = cic_grid(gr)
         self._g = np.array(gr.g)
         self._n = np.array(gr.n)
-        sl = gr.interior()
-        self.area_xy = np.ascontiguousarray(gr.volume[sl][:, :, 0] / gr.width[2][gr.g[2]])
-        self.cell_volume = np.ascontiguousarray(gr.volume[sl])
-        # coupling volume of each face's control volume [m^3] (2D: slab depth instead of 1 m)
+        self.cell_volume = representation.cell_measure(gr)       # the volume a cell's particles share [m^3]
+        self._measure = np.ascontiguousarray(representation.particle_measure(p))
+        # coupling volume of each face's control volume [m^3] (2D: the slab instead of 1 m)
         self.face_volume = []
         for d in range(3):
             v = gr.area[d] * gr.dist[d].reshape([-1 if e == d else 1 for e in range(3)])
             if self.flat:
                 v = v / gr.width[2][0] * self.slab_depth
             self.face_volume.append(np.ascontiguousarray(v))
+        self.face_volume = tuple(self.face_volume)
         self.grad_p = tuple(np.zeros(gr.face_shape(d)) for d in range(3))
         self._h_min = min(float(np.diff(fc).min()) for fc, a in zip(gr.faces, gr.active) if a)
-        self.fluid_force = np.zeros((len(p), 3))
+        self.pos_exchange = p.pos.copy()
         self.alpha_raised = 0
-        self.drag_total = np.zeros(3)
-        self._alpha_prev = None
+        self.drag_total = np.zeros(3)          # impulse the particles received from the drag in the last step [N s]
+        self.void_fraction_particles = None    # the particles' own void fraction a_p (compact cells) [-]
+        self._solid = np.zeros(gr.n)
         self.time = 0.0
         self.steps = 0
         self.dem_substeps = 0
-        self.phase_time = {"coupling": 0.0, "dem": 0.0}
+        self.dt = 0.0
+        self.limit_steps: dict[str, int] = {}   # how many steps each limit set
+        self.phase_time = {"exchange": 0.0, "dem": 0.0, "void_fraction": 0.0, "reaction": 0.0}
         self.update_void_fraction(0.0)
         fluid.coupled = True
         self.initial_water_volume = self.water_volume()
@@ -103,11 +125,15 @@ class CoupledModel:
 
     # -- phases -----------------------------------------------------------------------
     def update_void_fraction(self, dt: float) -> None:
+        """Phase 4: a from the particles where they are now, and the volume source over dt."""
         s, gr = self.fluid.state, self.fluid.grid
         p = self.dem.particles
-        a = np.empty(gr.n)
-        self.alpha_raised = void_fraction(p.pos, p.radius, p.active, self.cx, self.cy, self.cz, self.fx, self.fy,
-                                          self.fz, self.area_xy, self.cell_volume, self.flat, self.alpha_min, a)
+        c = self.cic
+        spread_solid(p.pos, self._measure, p.active, c.cx, c.cy, c.cz, c.fx, c.fy, c.fz, c.flat, self._solid)
+        a = self.representation.convert(1.0 - self._solid / self.cell_volume)
+        low = a < self.alpha_min
+        self.alpha_raised = int(low.sum())
+        a[low] = self.alpha_min
         sl = gr.interior()
         # particles displace water, not air: a = 1 - F (1 - a_particles), so a bead
         # stream falling through air drives no air flow (air drag is neglected anyway;
@@ -117,63 +143,82 @@ class CoupledModel:
         # creates no volume (taken as (a^n - a^(n-1))/dt it drove the surface cells
         # into a blow-up)
         F = np.clip(s.F[sl], 0.0, 1.0)
-        if self._alpha_prev is not None and dt > 0:
-            s.dvoid_dt[sl] = F * (a - self._alpha_prev) / dt
-        self._alpha_prev = a
+        if self.void_fraction_particles is not None and dt > 0:
+            s.dvoid_dt[sl] = F * (a - self.void_fraction_particles) / dt
+        self.void_fraction_particles = a
         s.alpha[sl] = 1.0 - F * (1.0 - a)
-        from ..grid import fill_scalar_ghosts
         fill_scalar_ghosts(s.alpha, self._g, self._n)
 
-    def exchange(self) -> None:
+    def exchange(self) -> dict:
+        """Phase 1: the fluid at every particle (frozen over the step); returns the coupling's
+        time-step limits [s] by name."""
         f, s, gr = self.fluid, self.fluid.state, self.fluid.grid
         p = self.dem.particles
         for d in range(3):
-            s.source[d][...] = 0.0
             if gr.active[d]:
                 pressure_gradient(f.problem.p, d, gr.pdist[d], gr.open_face[d], self._g, self._n, self.grad_p[d])
         fl = f.fluids
-        self.drag_total, rate_p, rate_f = fluid_forces(
-            self._law, self._alpha_power, p.pos, p.vel, p.volume, p.mass, p.radius, p.mobile, p.active, *s.vel, *self.grad_p,
-            *gr.open_face, s.F, s.alpha, self.cx, self.cy, self.cz, self.fx, self.fy, self.fz, self._g, self.flat,
-            *self.face_volume, fl.water_density, fl.water_viscosity, self.dem.tmask, self.fluid_force, *s.source)
-        p.external_force[...] = self.fluid_force
-        # the coupled step's own limits: a bead crosses at most half a cell per
-        # fluid step (the void fraction it leaves behind is what the pressure sees),
-        # and the explicit drag relaxes neither the bead nor its fluid past half way
+        rate_p, rate_f = fluid_at_particles(
+            self._law, p.pos, p.vel, p.volume, p.mass, p.radius, p.mobile, p.active, s.vel, self.grad_p,
+            tuple(gr.open_face), s.F, s.alpha, self.cic, self.cell_volume, fl.water_density, fl.water_viscosity,
+            self.dem.tmask, p.drag_k, p.drag_vel, p.external_force)
+        self.pos_exchange[...] = p.pos
+        p.drag_impulse[...] = 0.0
+        self.max_drag_rate = rate_p
+        # the step's stability margins: a bead crosses at most half a cell per fluid step
+        # (the void fraction it leaves behind is what the pressure sees); the explicit
+        # reaction relaxes no cell's water past its beads
         lim = {}
         mob = p.mobile & p.active
         vmax = float(np.abs(p.vel[mob]).max()) if mob.any() else 0.0
         if vmax > 0:
-            lim["particle CFL"] = 0.5 * self._h_min / vmax
-        if rate_p > 0:
-            lim["drag relaxation (particles)"] = 0.5 / rate_p
+            lim["particle CFL"] = self.bead_courant * self._h_min / vmax
         if rate_f > 0:
-            lim["drag relaxation (fluid)"] = 0.5 / rate_f
-        # and the void fraction of no cell changes by more than 0.05 in a step (it is a
-        # source of the pressure equation; larger jumps blew the flow up, measured)
+            lim["drag relaxation (fluid)"] = self.reaction_relaxation / rate_f
+        # and the void fraction of no cell changes by more than max_void_change in a step
+        # (a source of the pressure equation; larger jumps blew the flow up, measured)
         dadt = float(np.abs(s.dvoid_dt[gr.interior()]).max())
         if dadt > 0:
             lim["void fraction change"] = self.max_void_change / dadt
-        f.external_limits = lim
+        return lim
+
+    def reaction(self, dt: float) -> None:
+        """Phase 5: the fluid loses the impulse the particles gained, on the faces that gave it."""
+        s, gr = self.fluid.state, self.fluid.grid
+        p = self.dem.particles
+        for d in range(3):
+            s.source[d][...] = 0.0
+        self.drag_total = spread_reaction(self.pos_exchange, p.vel, p.drag_k, p.drag_vel, p.drag_impulse,
+                                          p.mobile, p.active, dt, tuple(gr.open_face), self.cic, self.face_volume,
+                                          s.source)
 
     def step(self, t_limit: float = math.inf) -> float:
-        import time as _t
-        c0 = _t.perf_counter()
-        self.update_void_fraction(self.fluid.dt)
-        self.exchange()
-        c1 = _t.perf_counter()
-        dt = self.fluid.step(t_limit)
-        c2 = _t.perf_counter()
+        clock = _time.perf_counter
+        pt = self.phase_time
+        c0 = clock()
+        self.fluid.external_limits = self.exchange()
+        c1 = clock()
+        dt = self.fluid.choose_dt(t_limit)
+        name = self.fluid.dt_limited_by.replace(" (output time)", "")
+        self.limit_steps[name] = self.limit_steps.get(name, 0) + 1
         lim = self.dem.time_step_limit.dt_max
         n = max(1, math.ceil(dt / lim * (1 - 1e-12)))
         self.dem.dt = dt / n
         self.dem.step(n)
-        c3 = _t.perf_counter()
-        self.phase_time["coupling"] += c1 - c0
-        self.phase_time["dem"] += c3 - c2
+        c2 = clock()
+        self.update_void_fraction(dt)
+        c3 = clock()
+        self.reaction(dt)
+        c4 = clock()
+        self.fluid.advance_step(dt)
+        pt["exchange"] += c1 - c0
+        pt["dem"] += c2 - c1
+        pt["void_fraction"] += c3 - c2
+        pt["reaction"] += c4 - c3
         self.dem_substeps += n
         self.time = self.fluid.time
         self.dem.time = self.time
+        self.dt = dt
         self.steps += 1
         return dt
 

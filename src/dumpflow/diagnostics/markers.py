@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._numba import njit, njit_parallel, prange
-from ..coupling.exchange import point_weights
+from ..coupling.interpolation import point_weights
 
 
 @njit

@@ -80,7 +80,7 @@ class CloudProbe(Probe):
         lo, hi = np.percentile(x, [5, 95])
         front = float(p.pos[live, 1].min() - p.radius[live].min())
         f = model.fluid
-        a_p = getattr(model, "_alpha_prev", None)
+        a_p = getattr(model, "void_fraction_particles", None)
         up, upmax = 0.0, 0.0
         if a_p is not None:
             cloud = (a_p < 0.95) & (f.water_fraction() > 0.5)

@@ -84,6 +84,7 @@ class FluidModel:
         self._axis_rate = 0.0
         self.state = s = FluidState(grid, gravity)
         s.F[grid.interior()] = water_fraction
+        s.water_density = float(self.fluids.water_density)
         # inlet faces hold the inflow velocity, normal and into the domain
         for side in range(6):
             if grid.side_kind[side] == 3:
@@ -258,9 +259,18 @@ class FluidModel:
     # -- the step ---------------------------------------------------------------------
     def step(self, t_limit: float = math.inf) -> float:
         """One fluid step, no later than ``t_limit``; returns its dt [s]."""
+        dt = self.choose_dt(t_limit)
+        self.advance_step(dt)
+        return dt
+
+    def choose_dt(self, t_limit: float = math.inf) -> float:
+        """Phase 1: the step [s] the limits allow, no later than ``t_limit``."""
+        return self._choose_dt(t_limit)
+
+    def advance_step(self, dt: float) -> None:
+        """Phases 2-8 over a step ``dt`` [s] chosen by ``choose_dt``."""
         import time as _t
         s, gr = self.state, self.grid
-        dt = self._choose_dt(t_limit)
         c0 = _t.perf_counter()
         nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))
         work = {"indicator": s.work["indicator"], "flux": s.work["flux"], "ones": self._ones}
@@ -302,7 +312,6 @@ class FluidModel:
         self._check()
         if self.markers is not None:
             self.markers.advect(self, dt)
-        return dt
 
     def advance_to(self, t: float) -> None:
         while self.time < t - 1e-12:

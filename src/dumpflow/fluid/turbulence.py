@@ -8,7 +8,13 @@ with the mixture viscosity nu = mu / rho:
     nu_t = C_mu k^2 / eps,      P_k = nu_t S^2,  S^2 = 2 S_ij S_ij
 
 advected with the momentum's scheme and advanced with the sinks implicit
-(Patankar), so k and eps stay positive for any step.  Turbulence modulation
+(Patankar), so k and eps stay positive for any step.
+
+Turbulence of the water only: the eddy viscosity is the water's,
+mu_t = F rho_water C_mu k^2 / eps (F the water fraction), production is
+F P_k, and the initial k and eps fill the water alone.  Run over the whole
+mixture, the still air kept the initial nu_t ~ 1e-3 m^2/s (1000 nu) for the
+whole run and set the viscous time-step limit there.  Turbulence modulation
 by the particles is not included (SPEC §3: the paper names it future work).
 
 Wall functions (smooth-wall log law, u+ = ln(E y+)/kappa, kappa = 0.41,
@@ -77,12 +83,14 @@ class KEpsilon(BaseModel):
             u_ref = math.sqrt(2.0 * abs(state.gravity_magnitude) * (grid.upper[1] - grid.lower[1]))
         k0 = max(self.k_fraction * 0.5 * u_ref ** 2, K_MIN)
         ell = self.length_fraction * (grid.upper[0] - grid.lower[0])
-        state.k[...] = k0
-        state.eps[...] = max(self.C_mu ** 0.75 * k0 ** 1.5 / ell, EPS_MIN)
-        state.initial_k, state.initial_eps = k0, float(state.eps.flat[0])
+        e0 = max(self.C_mu ** 0.75 * k0 ** 1.5 / ell, EPS_MIN)
+        water = state.F >= 0.5
+        state.k[...] = np.where(water, k0, K_MIN)
+        state.eps[...] = np.where(water, e0, max(self.C_mu ** 0.75 * K_MIN ** 1.5 / ell, EPS_MIN))
+        state.initial_k, state.initial_eps = k0, e0
 
     def eddy_viscosity(self, state, grid, out):
-        _nu_t(state.k, state.eps, state.rho, self.C_mu, out)
+        _mu_t(state.k, state.eps, state.F, state.water_density, self.C_mu, out)
 
     def wall_viscosity(self, state, grid, mu_alpha):
         _wall_ghosts(mu_alpha, state.k, state.mu, state.rho, state.alpha, np.array(grid.g), np.array(grid.n),
@@ -99,7 +107,7 @@ class KEpsilon(BaseModel):
         scalar_advection(scheme, state.eps, *state.vel, *grid.area, grid.volume, grid.fluid_cell, g, n, w["adv_e"])
         _strain_sq(*state.vel, grid.width[0], grid.width[1], grid.width[2], grid.dist[0], grid.dist[1],
                    grid.dist[2], g, n, w["s2"])
-        _transport(state.k, state.eps, w["adv_k"], w["adv_e"], w["s2"], state.mu, state.rho, *state.vel,
+        _transport(state.k, state.eps, w["adv_k"], w["adv_e"], w["s2"], state.F, state.mu, state.rho, *state.vel,
                    *grid.area, *grid.dist, *grid.open_face, grid.volume, grid.fluid_cell, g, n, grid.side_kind,
                    grid.width[0], grid.width[1], grid.width[2], dt, self.C_mu, self.C_1, self.C_2,
                    self.sigma_k, self.sigma_eps, w["k_new"], w["e_new"])
@@ -108,10 +116,11 @@ class KEpsilon(BaseModel):
 
 
 @njit
-def _nu_t(k, eps, rho, C_mu, out):
-    """mu_t = rho C_mu k^2 / eps [Pa s]."""
+def _mu_t(k, eps, F, rho_w, C_mu, out):
+    """mu_t = F rho_w C_mu k^2 / eps [Pa s]: the water's eddy viscosity (none in air)."""
     for idx in range(k.size):
-        out.flat[idx] = rho.flat[idx] * C_mu * k.flat[idx] ** 2 / max(eps.flat[idx], EPS_MIN)
+        f = min(max(F.flat[idx], 0.0), 1.0)
+        out.flat[idx] = f * rho_w * C_mu * k.flat[idx] ** 2 / max(eps.flat[idx], EPS_MIN)
 
 
 @njit
@@ -190,7 +199,7 @@ def _strain_sq(u0, u1, u2, w0, w1, w2, d0, d1, d2, g, n, out):
 
 
 @njit
-def _transport(k, eps, adv_k, adv_e, s2, mu, rho, u0, u1, u2, a0, a1, a2, d0, d1, d2, o0, o1, o2, volume,
+def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, u0, u1, u2, a0, a1, a2, d0, d1, d2, o0, o1, o2, volume,
                fluid, g, n, side_kind, w0, w1, w2, dt, C_mu, C_1, C_2, sk, se, k_new, e_new):
     nx, ny, nz = n
     gx, gy, gz = g
@@ -227,7 +236,8 @@ def _transport(k, eps, adv_k, adv_e, s2, mu, rho, u0, u1, u2, a0, a1, a2, d0, d1
                 V = volume[I, J, K]
                 dk /= V
                 de /= V
-                Pk = nut * s2[I, J, K]
+                fw = min(max(water[I, J, K], 0.0), 1.0)      # production in the water only
+                Pk = fw * nut * s2[I, J, K]
                 # wall cell: log-law production and dissipation next to the nearest no-slip side
                 wall_y = 0.0
                 wall_speed = 0.0
@@ -254,7 +264,7 @@ def _transport(k, eps, adv_k, adv_e, s2, mu, rho, u0, u1, u2, a0, a1, a2, d0, d1
                     u_tau, yp, nu_w = log_law_wall(kP, nu, wall_y, C_mu)
                     if yp > YPLUS_LAM:
                         tau_w = nu_w * wall_speed / wall_y
-                        Pk = tau_w * u_tau / (KAPPA * wall_y)
+                        Pk = fw * tau_w * u_tau / (KAPPA * wall_y)
                         kn = (kP + dt * (-adv_k[I, J, K] + dk + Pk)) / (1.0 + dt * eP / kP)
                     k_new[I, J, K] = max(kn, K_MIN)
                     e_new[I, J, K] = max(C_mu ** 0.75 * max(kn, K_MIN) ** 1.5 / (KAPPA * wall_y), EPS_MIN)

@@ -1,8 +1,15 @@
 """Explicit time integration of translation and rotation (SPEC eq. 1-2).
 
-Symplectic (semi-implicit) Euler::
+Symplectic (semi-implicit) Euler, with the fluid's drag implicit::
 
-    v <- v + dt F / m,   x <- x + dt v,   w <- w + dt T / I
+    v <- (v + dt F / m + c u_f) / (1 + c),  c = dt K / m,   x <- x + dt v,   w <- w + dt T / I
+
+F holds contacts, gravity and the held pressure-gradient force; K [kg/s] and
+the fluid velocity u_f at the particle are frozen over a coupled step
+(``coupling.exchange``), so a bead relaxes towards the water without
+overshoot at any c, and ``drag_impulse`` adds up what the drag gave it,
+K (u_f - v) dt with the new v, for the fluid's reaction.  Without a fluid K = 0
+and the update is the plain one, to the bit.
 
 It is the scheme of most DEM codes at this order: stable for an undamped
 contact up to omega dt < 2, and for the damped one up to the bound in
@@ -21,7 +28,8 @@ OK, NONFINITE = 0, 1
 
 
 @njit_parallel
-def integrate(p, force, torque, dt, tmask, rmask, lower, upper, nl_ref, half_skin, v_max, lost):
+def integrate(p, force, torque, dt, tmask, rmask, lower, upper, nl_ref, half_skin, v_max, lost,
+              drag_k, drag_vel, drag_impulse):
     """Advance mobile particles one step.  Particles that leave the domain
     box become inactive and are flagged in ``lost``.  Returns (number of
     particles past half the skin, number newly lost, index of a particle with
@@ -37,11 +45,15 @@ def integrate(p, force, torque, dt, tmask, rmask, lower, upper, nl_ref, half_ski
         if not (p.mobile[i] and p.active[i]):
             continue
         im, ii = p.inv_mass[i], p.inv_inertia[i]
+        c = dt * drag_k[i] * im
         d2 = 0.0
         v2 = 0.0
         out = False
         for a in range(3):
-            vel[i, a] += dt * force[i, a] * im * tmask[a]
+            if tmask[a] != 0.0:
+                v = (vel[i, a] + dt * force[i, a] * im + c * drag_vel[i, a]) / (1.0 + c)
+                drag_impulse[i, a] += c * p.mass[i] * (drag_vel[i, a] - v)
+                vel[i, a] = v
             pos[i, a] += dt * vel[i, a]
             om[i, a] += dt * torque[i, a] * ii * rmask[a]
             r = pos[i, a] - nl_ref[i, a]

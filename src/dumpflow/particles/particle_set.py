@@ -42,6 +42,11 @@ class ParticleSet:
         self.torque = np.zeros((n, 3))
         self.contact_force = np.zeros((n, 3))
         self.external_force = np.zeros((n, 3))
+        # the fluid's drag, implicit in the integrator: K [kg/s] and u_f [m/s] frozen over a
+        # coupled step, and the impulse it gave [N s] (all zero without a fluid)
+        self.drag_k = np.zeros(n)
+        self.drag_vel = np.zeros((n, 3))
+        self.drag_impulse = np.zeros((n, 3))
 
     def __len__(self):
         return len(self.pos)

@@ -19,7 +19,7 @@ from .neighbors import _build
 @njit
 def advance(nsteps, p, nl, walls, wall_hist, law_p, roll_p, dt, gravity, external,
             force, torque, contact_sum, tmask, rmask, lower, upper, cell_lo, inv_h, nc, skin,
-            v_max, lost):
+            v_max, lost, drag_k, drag_vel, drag_impulse):
     """Advance ``nsteps`` DEM steps.  Returns (neighbour list, steps done,
     rebuilds, newly lost, index of a diverged particle or -1)."""
     rebuilds = 0
@@ -35,7 +35,8 @@ def advance(nsteps, p, nl, walls, wall_hist, law_p, roll_p, dt, gravity, externa
                        external, force, torque, contact_sum)
         # phase 3: integrate
         moved, new_lost, bad = integrate(p, force, torque, dt, tmask, rmask, lower, upper,
-                                         nl.ref_pos, 0.5 * skin, v_max, lost)
+                                         nl.ref_pos, 0.5 * skin, v_max, lost,
+                                         drag_k, drag_vel, drag_impulse)
         n_lost += new_lost
         need = moved > 0 or new_lost > 0
         if bad >= 0:

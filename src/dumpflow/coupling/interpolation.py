@@ -1,0 +1,80 @@
+"""Cloud-in-cell (linear per axis) interpolation between particles and the grid.
+
+The same weights carry the fluid to a particle (velocity on the staggered
+faces, pressure gradient, water and void fraction at the centres) and the
+particle back to the grid (its solid measure, the reaction of its drag), so
+what one side gains the other loses to round-off.
+"""
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+from .._numba import njit
+
+CICGrid = namedtuple("CICGrid", "cx cy cz fx fy fz g flat")
+"""What the interpolation needs of a grid: cell centres and faces along x, y, z (compact,
+without ghosts) [m], the ghost widths ``g`` and whether z is flat."""
+
+
+def cic_grid(grid) -> CICGrid:
+    c = [np.ascontiguousarray(a) for a in grid.centres]
+    f = [np.ascontiguousarray(a) for a in grid.faces]
+    return CICGrid(*c, *f, np.array(grid.g, np.int64), bool(grid.flat_z))
+
+
+@njit
+def axis_weights(coords, x):
+    """(i0, i1, w1) such that x ~ (1 - w1) coords[i0] + w1 coords[i1], clamped to the ends."""
+    n = len(coords)
+    if x <= coords[0]:
+        return 0, 0, 0.0
+    if x >= coords[n - 1]:
+        return n - 1, n - 1, 0.0
+    i = np.searchsorted(coords, x) - 1
+    if i < 0:
+        i = 0
+    w = (x - coords[i]) / (coords[i + 1] - coords[i])
+    return i, i + 1, w
+
+
+@njit
+def point_weights(ax, ay, az, x, y, z, flat):
+    """Linear (CIC) weights of a point on the nodes ax, ay, az (a flat axis: node 0 only):
+    (i0, i1, wx, j0, j1, wy, k0, k1, wz), the weight of node 1 along each axis."""
+    i0, i1, wx = axis_weights(ax, x)
+    j0, j1, wy = axis_weights(ay, y)
+    if flat:
+        return i0, i1, wx, j0, j1, wy, 0, 0, 0.0
+    k0, k1, wz = axis_weights(az, z)
+    return i0, i1, wx, j0, j1, wy, k0, k1, wz
+
+
+@njit
+def inside(x, y, z, fx, fy, fz, flat):
+    """Whether a point lies in the box of the grid's faces (a flat axis is ignored)."""
+    return fx[0] <= x <= fx[-1] and fy[0] <= y <= fy[-1] and (flat or fz[0] <= z <= fz[-1])
+
+
+@njit
+def face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat, idx, w):
+    """Padded indices (into ``idx``, 8 x 3) and weights (``w``, 8) of the faces of axis d
+    around a point, closed faces dropped and the rest renormalised; all 0 if all are closed."""
+    gx, gy, gz = g
+    i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(fx if d == 0 else cx, fy if d == 1 else cy,
+                                                        fz if d == 2 else cz, x, y, z, flat)
+    q = 0
+    tot = 0.0
+    for a, wa in ((i0, 1.0 - wx), (i1, wx)):
+        for b, wb in ((j0, 1.0 - wy), (j1, wy)):
+            for c, wc in ((k0, 1.0 - wz), (k1, wz)):
+                I, J, K = a + gx, b + gy, c + gz
+                ww = wa * wb * wc * open_face[I, J, K]
+                idx[q, 0], idx[q, 1], idx[q, 2] = I, J, K
+                w[q] = ww
+                tot += ww
+                q += 1
+    if tot > 0.0:
+        for q in range(8):
+            w[q] /= tot
