@@ -167,6 +167,30 @@ def test_packed_bed_pressure_gradient_against_ergun():
     assert g_s == pytest.approx(ref / 0.40, rel=0.05)
 
 
+def test_hopper_water_fraction_stays_in_bounds_while_the_beads_enter():
+    """The hopper at smoke size, from release until the cloud is in the water (0.28 s):
+    0 <= F <= 1 to 1e-9 in every cell after every fluid step (the free surface carries
+    a F between the void fractions of one water content: it reached 1.44 when the step's
+    start took the last step's F), and the water is conserved to 1e-3."""
+    from dumpflow.case import build_model, load_case
+    from dumpflow.simulation import Simulation
+    case = load_case("hopper", ["settle.max_time=0.2", "time.end=0.28", "output.markers=0"])
+    m = build_model(case)
+    Simulation(case, m, None, progress=False).settle()
+    f = m.fluid
+    sl = f.grid.interior()
+    worst_hi, worst_lo, wet_beads = 0.0, 0.0, 0
+    while m.time < 0.28 - 1e-12:
+        m.step(0.28)
+        F = f.state.F[sl]
+        worst_hi, worst_lo = max(worst_hi, float(F.max()) - 1.0), min(worst_lo, float(F.min()))
+    p = m.particles
+    wet_beads = int(((p.pos[:, 1] < 0.17) & p.mobile).sum())
+    assert wet_beads > 100                           # the cloud has entered the water
+    assert worst_hi <= 1e-9 and worst_lo >= -1e-9
+    assert abs(m.water_volume_error()) < 1e-3
+
+
 def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     """The default case at smoke size: settle, release, a coupled stretch with
     markers and a snapshot; figures and snapshots written."""

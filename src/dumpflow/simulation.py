@@ -301,6 +301,7 @@ class Simulation:
             "cell_steps_per_s": cells * m.steps / self.step_wall_time if self.step_wall_time else None,
             "phase_us_per_cell_step": {k: 1e6 * v / (cells * steps) for k, v in m.phase_time.items()},
             "water_volume_initial_m3": m.initial_water_volume,
+            "water_redistributed_m3": getattr(m.free_surface, "redistributed", 0.0),
         })
         if self.has_particles:
             c = self.model

@@ -142,12 +142,17 @@ class CoupledModel:
         # F d(a_particles)/dt: the water moving over still beads changes a but
         # creates no volume (taken as (a^n - a^(n-1))/dt it drove the surface cells
         # into a blow-up)
+        # the free surface carries a F from the void fraction its content was last written
+        # with (``s.alpha`` now) to 1 - F (1 - a_p^(n+1)), with the source F (a_p^(n+1) - a_p^n)
         F = np.clip(s.F[sl], 0.0, 1.0)
-        if self.void_fraction_particles is not None and dt > 0:
-            s.dvoid_dt[sl] = F * (a - self.void_fraction_particles) / dt
+        prev = self.void_fraction_particles
         self.void_fraction_particles = a
-        s.alpha[sl] = 1.0 - F * (1.0 - a)
-        fill_scalar_ghosts(s.alpha, self._g, self._n)
+        end = 1.0 - F * (1.0 - a)
+        if prev is None or dt <= 0:
+            s.alpha[sl] = end
+            fill_scalar_ghosts(s.alpha, self._g, self._n)
+            return
+        self.fluid.set_void_fraction(s.alpha[sl].copy(), end, F * (a - prev) / dt)
 
     def exchange(self) -> dict:
         """Phase 1: the fluid at every particle (frozen over the step); returns the coupling's

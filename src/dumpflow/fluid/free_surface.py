@@ -133,6 +133,45 @@ def vof_sweep(F, indicator, vel, alpha_face, alpha, d, open_face, area, width, v
 
 
 @njit
+def redistribute_overshoot(F, alpha, volume, fluid, g, n):
+    """Carry water above F = 1 (and a deficit below 0) up each column to the next cell that
+    has room (or water), so that 0 <= F <= 1 and the water a F V is kept exactly.  Returns
+    the water volume moved [m^3].  Why: with beads the fluid's void fraction depends on F
+    itself, a = 1 - F (1 - a_beads); the step's content moves between void fractions written
+    with the last F, and where the surface moved over beads a cell can come out a few per
+    cent over full (1.017 in the hopper; 1.44 when the volume source lagged a step)."""
+    nx, ny, nz = n
+    gx, gy, gz = g
+    moved = 0.0
+    for i in range(nx):
+        for k in range(nz):
+            carry = 0.0                                # water volume handed up the column [m^3]
+            for j in range(ny):
+                I, J, K = i + gx, j + gy, k + gz
+                if not fluid[I, J, K]:
+                    continue
+                cap = alpha[I, J, K] * volume[I, J, K]
+                w = F[I, J, K] * cap + carry
+                if w > cap:
+                    carry = w - cap
+                    w = cap
+                elif w < 0.0:
+                    carry = w
+                    w = 0.0
+                else:
+                    carry = 0.0
+                moved += abs(carry)
+                F[I, J, K] = w / cap
+            if carry != 0.0:                           # the top cell: keep what is left there
+                for j in range(ny - 1, -1, -1):
+                    I, J, K = i + gx, j + gy, k + gz
+                    if fluid[I, J, K]:
+                        F[I, J, K] += carry / (alpha[I, J, K] * volume[I, J, K])
+                        break
+    return moved
+
+
+@njit
 def set_indicator(F, indicator):
     for idx in range(F.size):
         indicator.flat[idx] = 1.0 if F.flat[idx] > 0.5 else 0.0
@@ -149,6 +188,7 @@ class THINCVOF:
     def __init__(self, beta=3.5):
         self.beta = float(beta)
         self.sweep_count = 0
+        self.redistributed = 0.0      # water moved up a column to keep 0 <= F <= 1 [m^3] (with beads)
 
     def advect(self, grid, F, vel, dt, work, alpha_face=None, alpha_old=None, alpha_new=None, dalpha=None) -> float:
         """Advance F by dt (in place); returns the water volume that left through open sides [m^3].
@@ -182,5 +222,6 @@ class THINCVOF:
         if alpha_new is not None:
             # the volume the beads took or gave back in a full cell: the pressure's source
             F[...] = (alpha_old * F + indicator * dalpha) / alpha_new
+            self.redistributed += redistribute_overshoot(F, alpha_new, grid.volume, grid.fluid_cell, g, n)
         fill_water_ghosts(F, g, n, grid.side_kind)
         return outflow

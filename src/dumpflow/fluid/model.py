@@ -256,6 +256,20 @@ class FluidModel:
                 f"{'xyz'[d]} = {v:.4g} m/s at {tuple(round(w, 5) for w in where)} m "
                 f"(limit fluid.v_max = {self.v_max:g} m/s); lower fluid.cfl or fluid.max_dt")
 
+    # -- the coupling's input ------------------------------------------------------------
+    def set_void_fraction(self, start, end, rate) -> None:
+        """The void fraction over the coming step (compact cells): ``start`` the one of the
+        water the cells hold now, ``end`` after the step, ``rate`` = the volume source
+        d(a)/dt of the projection [1/s].  The free surface carries a F from start to end."""
+        s, sl = self.state, self.grid.interior()
+        if self._alpha_used is None:
+            self._alpha_used = s.alpha.copy()
+        self._alpha_used[sl] = start
+        s.alpha[sl] = end
+        s.dvoid_dt[sl] = rate
+        fill_scalar_ghosts(self._alpha_used, self._g, self._n)
+        fill_scalar_ghosts(s.alpha, self._g, self._n)
+
     # -- the step ---------------------------------------------------------------------
     def step(self, t_limit: float = math.inf) -> float:
         """One fluid step, no later than ``t_limit``; returns its dt [s]."""
@@ -289,7 +303,6 @@ class FluidModel:
         c1 = _t.perf_counter()
         self._properties()
         if self.coupled:
-            self._alpha_used = s.alpha.copy()
             self._alpha_face_used = tuple(a.copy() for a in s.alpha_face)
         self._viscosity()
         c2 = _t.perf_counter()
