@@ -416,6 +416,10 @@ def take_snapshot(sim) -> dict:
         snap["radius"] = p.radius.copy()
         snap["mobile"] = p.mobile.copy()
         snap["contact_force"] = np.sqrt((p.contact_force ** 2).sum(axis=1))
+        snap["particle_velocity"] = p.vel[:, :2].copy()
+        if sim.has_fluid:
+            # the water velocity at each bead the coupled step used (0 outside the water)
+            snap["water_velocity_at_particles"] = p.drag_vel[:, :2].copy()
     return snap
 
 

@@ -23,9 +23,10 @@ from fluidised import D, MU, RHO, closure_speed, fluidisation_velocity, rz_expon
 
 from dumpflow.coupling.drag import DiFelice, ErgunWenYu  # noqa: E402
 
-LAWS = {"ergun-wen-yu (model A, default)": ErgunWenYu(), "ergun-wen-yu arctan blend": ErgunWenYu(blend="arctan"),
+DEFAULT = "ergun-wen-yu (model A, default)"
+LAWS = {DEFAULT: ErgunWenYu(), "ergun-wen-yu arctan blend": ErgunWenYu(blend="arctan"),
         "ergun-wen-yu as printed": ErgunWenYu(form="as-printed"), "di-felice": DiFelice()}
-VOIDS = (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99)
+VOIDS = (0.5, 0.6, 0.7, 0.78, 0.85, 0.9, 0.95, 0.99)    # not 0.8: the switch itself
 
 
 def main() -> int:
@@ -43,7 +44,7 @@ def main() -> int:
             ratio, rz = u / ut, a_lat ** n
             own = closure_speed(law, a_lat) / ut
             rows.append((a_lat, ratio, rz, own))
-            crit = r.check if name.endswith("(default)") else r.info
+            crit = r.check if name == DEFAULT else r.info
             crit(f"[{name}] u_s/u_t vs Richardson-Zaki at a = {a_lat:.3f}, relative error", abs(ratio / rz - 1), 0.15)
             crit(f"[{name}] u_s vs the law's own suspension speed at a = {a_lat:.3f}, relative error",
                  abs(ratio / own - 1), 0.05)

@@ -56,7 +56,64 @@ def main() -> int:
         ax.axvspan(0.44, 0.56, color="grey", alpha=0.2, label="paper: collision at the centre")
         ax.axvline(0.32, color="k", ls=":", label="paper: water pushed out")
     r.plot("gauges", draw, "t [s]", "water level [m]", "hopper: gauges (figures of the run in out/figures)")
+    cloud_flow(r, HERE / "out" / "snapshots.npz", ts)
     return r.write()
+
+
+def cloud_flow(r, path, ts, times=(0.32, 0.36, 0.40, 0.44)):
+    """The flow in and around the cloud during landing (SPEC §5, Fig. 5: "strong upflow inside
+    the falling cloud, fastest at its dense centre"): the water in the lab frame (vertical
+    velocity and vectors) and the water relative to the beads (u_f - u_p at every wet bead)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    z = np.load(path)
+    keys = {float(z[k]): k.split("_")[0] for k in z.files if k.endswith("_t")}
+    fig, axes = plt.subplots(2, len(times), figsize=(3.2 * len(times), 5.2), sharex=True, sharey=True)
+    for col, t in enumerate(times):
+        tag = keys.get(min(keys, key=lambda x: abs(x - t)))
+        xf, yf = z[f"{tag}_x_faces"], z[f"{tag}_y_faces"]
+        v = z[f"{tag}_velocity"]
+        F = z[f"{tag}_water_fraction"]
+        pos, mob = z[f"{tag}_particles"], z[f"{tag}_mobile"]
+        up, uf = z[f"{tag}_particle_velocity"], z[f"{tag}_water_velocity_at_particles"]
+        wet = mob & (pos[:, 1] < 0.3) & (np.abs(uf).sum(axis=1) > 0)
+        ax = axes[0, col]
+        X, Y = np.meshgrid(xf, yf, indexing="ij")
+        vy = np.where(F > 0.5, v[..., 1], np.nan)
+        im = ax.pcolormesh(X, Y, vy, cmap="RdBu_r", vmin=-0.4, vmax=0.4, shading="flat")
+        xc, yc = 0.5 * (xf[1:] + xf[:-1]), 0.5 * (yf[1:] + yf[:-1])
+        XC, YC = np.meshgrid(xc, yc, indexing="ij")
+        sl = (slice(None, None, 2), slice(None, None, 2))
+        w = F[sl] > 0.5
+        ax.quiver(XC[sl][w], YC[sl][w], v[..., 0][sl][w], v[..., 1][sl][w], scale=6, width=0.004)
+        ax.scatter(pos[mob, 0], pos[mob, 1], s=1, c="sienna", lw=0)
+        ax.set_title(f"t = {float(z[f'{tag}_t']):.2f} s: water, lab frame", fontsize=8)
+        ax = axes[1, col]
+        rel = uf[wet] - up[wet]
+        q = ax.quiver(pos[wet, 0], pos[wet, 1], rel[:, 0], rel[:, 1], rel[:, 1], cmap="RdBu_r", clim=(-0.4, 0.4),
+                      scale=6, width=0.004)
+        ax.set_title("water relative to the beads", fontsize=8)
+        r.figures[f"t={t:.2f}s: mean vertical water velocity relative to the wet beads [m/s]"] = \
+            float(rel[:, 1].mean()) if len(rel) else 0.0
+        r.figures[f"t={t:.2f}s: mean vertical water velocity at the wet beads, lab frame [m/s]"] = \
+            float(uf[wet, 1].mean()) if wet.any() else 0.0
+    for ax in axes.ravel():
+        ax.set(xlim=(-0.2, 0.2), ylim=(0.0, 0.3))
+        ax.set_aspect("equal")
+    for ax in axes[1]:
+        ax.set_xlabel("x [m]")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("y [m]")
+    fig.colorbar(im, ax=axes, label="vertical water velocity [m/s] (arrows: scale 6 m/s per axis width)", shrink=0.8)
+    fig.savefig(r.folder / "cloud_flow.png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    r.images.append("cloud_flow.png")
+    t = ts["t_s"]
+    win = (t >= 0.32 - 1e-9) & (t <= 0.44 + 1e-9)
+    r.figures["cloud upflow, mean over the cloud's wet cells at 0.32-0.44 s, lab frame [m/s]"] = \
+        [float(ts["cloud_upflow_m_s"][win].min()), float(ts["cloud_upflow_m_s"][win].max())]
+    r.figures["cloud upflow, fastest cell at 0.32-0.44 s, lab frame [m/s]"] = float(ts["cloud_upflow_max_m_s"][win].max())
 
 
 if __name__ == "__main__":

@@ -152,6 +152,8 @@ class Case(_Section):
             raise ValueError("dimension = 3 needs a domain of non-zero z extent (or set dimension = 2)")
         if self.fluid is not None:
             self._check_fluid()
+            if self.particles is not None:           # the 2D slab keys, refused in 3D
+                self.coupling.representation(self.dimension, self.particles.count, self.particles.diameter)
         return self
 
     def all_gauges(self) -> list[Gauge]:

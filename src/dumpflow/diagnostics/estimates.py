@@ -19,6 +19,10 @@ def derived_numbers(case) -> dict:
         ratio = out["fluid_smallest_cell_m"] / case.particles.diameter
         out["cell_to_particle_diameter"] = ratio
         out["cell_size_ok_for_void_fraction"] = bool(ratio >= case.coupling.min_cell_diameters)
+        if case.dimension == 2:
+            rep = case.coupling.representation(2, case.particles.count, case.particles.diameter)
+            out["slab_depth_m"] = rep.depth
+            out["void_fraction_rule"] = rep.name
         out["memory_estimate_MB"] = out["fluid_memory_estimate_MB"] + out.get("dem_memory_estimate_MB", 0.0)
     return out
 
