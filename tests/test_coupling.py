@@ -151,17 +151,20 @@ def test_cells_too_small_for_the_void_fraction_are_refused():
 
 
 def test_packed_bed_pressure_gradient_against_ergun():
-    """A fixed lattice bed (porosity 0.40) under a uniform upflow: the consistent
-    drag form gives Ergun's gradient (analytic_ergun.csv, U = 0.02 m/s: 1986.49 Pa/m)
-    within 5 %; SPEC §2 as printed gives Ergun / porosity (the double count the
-    validation report states)."""
+    """A fixed lattice bed (porosity 0.40) under a uniform upflow: the default law
+    (Di Felice) and the paper's Ergun / Wen-Yu in its consistent model-A form give
+    Ergun's gradient (analytic_ergun.csv, U = 0.02 m/s: 1986.49 Pa/m) within 5 %;
+    SPEC §2 as printed gives Ergun / porosity (the double count the validation
+    report states)."""
     import sys
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation" / "packed-bed"))
     from bed import pressure_gradient
     ref = 1986.49
-    g_a, eps, a_grid = pressure_gradient(0.02, 0.40, t_end=0.2)          # the default: model A
+    g_d, eps, a_grid = pressure_gradient(0.02, 0.40, t_end=0.2)          # the default: Di Felice
     assert eps == pytest.approx(0.40) and a_grid == pytest.approx(0.40, abs=0.005)
+    assert g_d == pytest.approx(ref, rel=0.05)
+    g_a, _, _ = pressure_gradient(0.02, 0.40, t_end=0.2, drag=ErgunWenYu())   # model A
     assert g_a == pytest.approx(ref, rel=0.05)
     g_s, _, _ = pressure_gradient(0.02, 0.40, t_end=0.2, drag=ErgunWenYu(form="as-printed"))
     assert g_s == pytest.approx(ref / 0.40, rel=0.05)

@@ -5,10 +5,10 @@ Zaki (1954) for every drag law.
 Criteria (issue 11; analytic_richardson_zaki.csv): u_s / u_t = a^n with n from the
 Richardson-Zaki correlation at the law's own Re_t (n = 2.39 for these beads, Re_t ~ 2300),
 u_t the law's own single-bead speed:
-* the default law (Ergun / Wen-Yu, model A) within 15 % for a = 0.5 ... 0.99;
+* the default law (Di Felice) within 15 % for a = 0.5 ... 0.99;
 * the simulated speed against the speed the law itself predicts for the suspension
   (``closure_speed``) within 5 %: the coupling carries the closure faithfully.
-The other laws (arctan blend, as printed, Di Felice) are measured and reported.
+The paper's Ergun / Wen-Yu (model A, its arctan blend, as printed) is measured and reported.
 """
 import sys
 from pathlib import Path
@@ -23,9 +23,9 @@ from fluidised import D, MU, RHO, closure_speed, fluidisation_velocity, rz_expon
 
 from dumpflow.coupling.drag import DiFelice, ErgunWenYu  # noqa: E402
 
-DEFAULT = "ergun-wen-yu (model A, default)"
-LAWS = {DEFAULT: ErgunWenYu(), "ergun-wen-yu arctan blend": ErgunWenYu(blend="arctan"),
-        "ergun-wen-yu as printed": ErgunWenYu(form="as-printed"), "di-felice": DiFelice()}
+DEFAULT = "di-felice (default)"
+LAWS = {DEFAULT: DiFelice(), "ergun-wen-yu (model A)": ErgunWenYu(), "ergun-wen-yu arctan blend": ErgunWenYu(blend="arctan"),
+        "ergun-wen-yu as printed": ErgunWenYu(form="as-printed")}
 VOIDS = (0.5, 0.6, 0.7, 0.78, 0.85, 0.9, 0.95, 0.99)    # not 0.8: the switch itself
 
 

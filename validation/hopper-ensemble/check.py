@@ -13,8 +13,9 @@ Criteria (issue 11):
   ``span90_m`` and ``width_m`` by less than one standard deviation (the larger of
   the two ensembles' spreads).
 Reported (not counted): ``width_m`` against 0.32 m; the sensitivity to the initial
-turbulence (near-laminar start, k_fraction = 0), the drag form as printed, the
-Kawaguchi 2D void fraction and the old one-bead-deep slab (2.8x the load).
+turbulence (near-laminar start, k_fraction = 0), the paper's drag (Ergun / Wen-Yu,
+model A and as printed), the Kawaguchi 2D void fraction and the old one-bead-deep
+slab (2.8x the load).
 """
 import json
 import sys
@@ -35,7 +36,8 @@ VARIANTS = {
     # 0.75 cm is 1.5 d to round-off: the cell-size guard is eased by 1 % to admit it
     "cells 0.75 cm": ["fluid.grid.cell_size=0.0075", "coupling.min_cell_diameters=1.485"],
     "near-laminar start": ["fluid.turbulence.k_fraction=0.0"],
-    "drag as printed": ["coupling.drag.form='as-printed'"],
+    "paper's drag, model A": ["coupling.drag={law='ergun-wen-yu'}"],
+    "paper's drag as printed": ["coupling.drag={law='ergun-wen-yu', form='as-printed'}"],
     "kawaguchi": ["coupling.void_fraction_2d='kawaguchi'"],
     "one-bead slab (2.8x load)": ["coupling.represents={count=660, depth=0.005}"],
 }
@@ -49,7 +51,7 @@ def main(seeds: int = 5) -> int:
     r.reference = "Harada et al. (the study): deposit width about 0.32 m (SPEC §5); ensembles over seeds"
     stats = {}
     for name, ov in VARIANTS.items():
-        folder = work / name.replace(" ", "-").replace("(", "").replace(")", "").replace(".", "")
+        folder = work / "".join(c if c.isalnum() else "-" for c in name)
         done = folder / "ensemble.json"
         res = json.loads(done.read_text()) if done.exists() else None
         if res is None or res["n_members"] != seeds:          # a finished ensemble is not run again
@@ -70,7 +72,8 @@ def main(seeds: int = 5) -> int:
             a, b = d[k], stats[var][k]
             sd = max(a["std"], b["std"])
             r.check(f"convergence, {var}: |change of the mean {k.split('.')[1]}| / std", abs(b["mean"] - a["mean"]) / sd, 1.0)
-    for var in ("near-laminar start", "drag as printed", "kawaguchi", "one-bead slab (2.8x load)"):
+    for var in ("near-laminar start", "paper's drag, model A", "paper's drag as printed", "kawaguchi",
+                "one-bead slab (2.8x load)"):
         k = "deposit.span90_m"
         r.figures[f"sensitivity {var}: change of mean span90 [m]"] = stats[var][k]["mean"] - d[k]["mean"]
     (HERE / "ensembles.json").write_text(json.dumps(stats, indent=1) + "\n")
@@ -85,7 +88,28 @@ def main(seeds: int = 5) -> int:
         ax.set_yticks(y, names)
         ax.invert_yaxis()
     r.plot("deposit_ensembles", draw, "deposit extent [m]", "", "2D hopper: deposit over seeds, per variant")
+    r.plot("deposit_profiles", lambda ax: draw_profiles(ax, work / "default"), "x [m]", "bed thickness [m]",
+           "2D hopper, default: what sets width_m and span90_m")
     return r.write()
+
+
+def draw_profiles(ax, folder):
+    """Each member's deposit profile, the 1 d threshold that sets width_m, and the central 90 %
+    of the beads (span90_m): the width is set by single beads at the mound's feet."""
+    import csv
+    from dumpflow.diagnostics.deposit import deposit_profile
+    for k, member in enumerate(sorted(folder.glob("seed-*"))):
+        rows = list(csv.DictReader((member / "particles_final.csv").open()))
+        P = np.array([[float(q["x_m"]), float(q["y_m"]), 0.5 * float(q["diameter_m"]), int(q["fixed"])] for q in rows])
+        m = (P[:, 3] == 0) & (P[:, 1] < 0.3)
+        x, h = deposit_profile(P[m, 0], P[m, 1], P[m, 2], 0.0, 0.005, (-0.45, 0.45))
+        ax.step(x, h, where="mid", lw=0.8, color=f"C{k}", label=f"{member.name}" if k < 5 else None)
+        lo, hi = np.percentile(P[m, 0], [5, 95])
+        ax.plot([lo, hi], [-0.002 - 0.0015 * k] * 2, color=f"C{k}", lw=2)
+    ax.axhline(0.005, color="k", ls="--", lw=0.8, label="1 d: width_m is where the bed is thicker")
+    ax.axvspan(-0.16, 0.16, color="grey", alpha=0.15, label="the study's deposit width, 0.32 m")
+    ax.text(-0.44, -0.012, "bars: central 90 % of the beads (span90_m)", fontsize=7)
+    ax.set_xlim(-0.35, 0.35)
 
 
 if __name__ == "__main__":

@@ -77,7 +77,10 @@ def cloud_flow(r, path, ts, times=(0.32, 0.36, 0.40, 0.44)):
         F = z[f"{tag}_water_fraction"]
         pos, mob = z[f"{tag}_particles"], z[f"{tag}_mobile"]
         up, uf = z[f"{tag}_particle_velocity"], z[f"{tag}_water_velocity_at_particles"]
-        wet = mob & (pos[:, 1] < 0.3) & (np.abs(uf).sum(axis=1) > 0)
+        i = np.clip(np.searchsorted(xf, pos[:, 0]) - 1, 0, len(xf) - 2)
+        j = np.clip(np.searchsorted(yf, pos[:, 1]) - 1, 0, len(yf) - 2)
+        inside = (pos[:, 1] >= yf[0]) & (pos[:, 1] <= yf[-1])
+        wet = mob & inside & (F[i, j] > 0.5)              # beads in water (not in the air cavity above)
         ax = axes[0, col]
         X, Y = np.meshgrid(xf, yf, indexing="ij")
         vy = np.where(F > 0.5, v[..., 1], np.nan)
@@ -91,8 +94,9 @@ def cloud_flow(r, path, ts, times=(0.32, 0.36, 0.40, 0.44)):
         ax.set_title(f"t = {float(z[f'{tag}_t']):.2f} s: water, lab frame", fontsize=8)
         ax = axes[1, col]
         rel = uf[wet] - up[wet]
-        q = ax.quiver(pos[wet, 0], pos[wet, 1], rel[:, 0], rel[:, 1], rel[:, 1], cmap="RdBu_r", clim=(-0.4, 0.4),
-                      scale=6, width=0.004)
+        ax.scatter(pos[mob, 0], pos[mob, 1], s=1, c="0.7", lw=0)
+        ax.quiver(pos[wet, 0][::2], pos[wet, 1][::2], rel[::2, 0], rel[::2, 1], rel[::2, 1], cmap="RdBu_r",
+                  clim=(-0.4, 0.4), scale=15, width=0.004)
         ax.set_title("water relative to the beads", fontsize=8)
         r.figures[f"t={t:.2f}s: mean vertical water velocity relative to the wet beads [m/s]"] = \
             float(rel[:, 1].mean()) if len(rel) else 0.0
@@ -105,7 +109,9 @@ def cloud_flow(r, path, ts, times=(0.32, 0.36, 0.40, 0.44)):
         ax.set_xlabel("x [m]")
     for ax in axes[:, 0]:
         ax.set_ylabel("y [m]")
-    fig.colorbar(im, ax=axes, label="vertical water velocity [m/s] (arrows: scale 6 m/s per axis width)", shrink=0.8)
+    fig.colorbar(im, ax=axes, label="vertical water velocity [m/s]", shrink=0.8)
+    fig.text(0.5, 0.01, "arrows: top, water velocity (6 m/s per panel width); bottom, u_f - u_p at every other wet "
+             "bead (15 m/s per panel width); grey: beads", ha="center", fontsize=8)
     fig.savefig(r.folder / "cloud_flow.png", dpi=110, bbox_inches="tight")
     plt.close(fig)
     r.images.append("cloud_flow.png")

@@ -6,11 +6,11 @@ Criteria (issue 4; analytic_ergun.csv, water 998.2 kg/m^3, 1.002e-3 Pa s):
 * minimum fluidisation velocity within 15 % of Ergun's 0.047 m/s at 0.40:
   the U at which the simulated pressure gradient equals the bed's buoyant
   weight (1 - eps)(rho_p - rho_f) g, from a fit a U + b U^2 through the runs.
-Both forms of the Ergun / Wen-Yu law are run.  ``model-a`` (the default: the
-Ergun branch x eps, Gidaspow) is the consistent form; ``as-printed`` (SPEC §2
-to the letter) counts the pressure-gradient force twice with eq. (7) and gives
-Ergun / eps: its criteria are reported (and fail) as the finding they are;
-the check passes on the default.
+Three closures are run: the default (Di Felice 1994) and the paper's Ergun /
+Wen-Yu in its consistent model-A form (the Ergun branch x eps, Gidaspow) are
+checked; ``as-printed`` (SPEC §2 to the letter) counts the pressure-gradient
+force twice with eq. (7) and gives Ergun / eps: its criteria are reported (and
+fail) as the finding they are.
 The bed is a simple-cubic lattice spaced for the nominal porosity (built in
 ``bed.py`` through the Python API); the grid has 4 cells across."""
 import sys
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dumpflow.coupling.drag import ErgunWenYu
+from dumpflow.coupling.drag import DiFelice, ErgunWenYu
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
@@ -37,12 +37,14 @@ def main() -> int:
     r.reference = "Ergun (1952) pressure gradient and minimum fluidisation (analytic_ergun.csv)"
     weight = (1 - 0.4) * (2500.0 - RHO) * G
     curves = {}
-    for form in ("model-a", "as-printed"):
+    laws = {"di-felice (default)": DiFelice(), "ergun-wen-yu model-a": ErgunWenYu(),
+            "ergun-wen-yu as-printed": ErgunWenYu(form="as-printed")}
+    for form, law in laws.items():
         Us, dp = [], []
         for U in (0.01, 0.02, 0.05):
-            g, eps, a_mean = pressure_gradient(U, 0.40, drag=ErgunWenYu(form=form))
+            g, eps, a_mean = pressure_gradient(U, 0.40, drag=law)
             ref = ergun[(0.4, U)]
-            (r.check if form == "model-a" else r.info)(f"[{form}] -dP/dx vs Ergun at eps 0.40, U = {U} m/s, relative error", abs(g / ref - 1), 0.05)
+            (r.check if "as-printed" not in form else r.info)(f"[{form}] -dP/dx vs Ergun at eps 0.40, U = {U} m/s, relative error", abs(g / ref - 1), 0.05)
             r.note(f"[{form}] U = {U} m/s: -dP/dx - rho g = {g:.1f} Pa/m, Ergun {ref:.1f} Pa/m "
                    f"(ratio {g / ref:.3f}); bed void fraction on the grid {a_mean:.4f}")
             Us.append(U)
@@ -50,9 +52,9 @@ def main() -> int:
         A = np.column_stack([Us, np.square(Us)])
         a, b = np.linalg.lstsq(A, dp, rcond=None)[0]
         umf = (-a + np.sqrt(a * a + 4 * b * weight)) / (2 * b)
-        (r.check if form == "model-a" else r.info)(f"[{form}] minimum fluidisation velocity vs Ergun's {umf_ref} m/s, relative error",
+        (r.check if "as-printed" not in form else r.info)(f"[{form}] minimum fluidisation velocity vs Ergun's {umf_ref} m/s, relative error",
                 abs(umf / umf_ref - 1), 0.15)
-        r.figures[f"U_mf_{form}_m_s"] = float(umf)
+        r.figures[f"U_mf_{form.split()[0]}_{form.split()[-1]}_m_s"] = float(umf)
         curves[form] = (Us, dp)
     r.figures["U_mf_ergun_m_s"] = umf_ref
 

@@ -151,7 +151,9 @@ class CouplingSpec(_Section):
     fraction, drag, pressure-gradient force and reaction in one volume) or
     'kawaguchi' (the areal fraction converted by Kawaguchi et al. 1995)."""
 
-    drag: DragSpec = Field(default_factory=ErgunWenYu)
+    drag: DragSpec = Field(default_factory=DiFelice, description=(
+        "the drag law; default di-felice (passes the packed bed and hindered settling); the paper's is "
+        "ergun-wen-yu"))
     slab_depth: float | None = Field(None, gt=0, description=(
         "2D: depth of the slab each particle's material stands for [m]; default: the particle diameter"))
     represents: RealLoad | None = Field(None, description=(

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import DumpflowError
 from ..grid import fill_scalar_ghosts
-from .drag import ErgunWenYu
+from .drag import DiFelice
 from .exchange import fluid_at_particles, pressure_gradient, spread_reaction
 from .interpolation import cic_grid
 from .void_fraction import Slab, Volume, spread_solid
@@ -43,7 +43,7 @@ from .void_fraction import Slab, Volume, spread_solid
 class CoupledModel:
     """A DEMModel and a FluidModel joined by a drag law.
 
-    ``drag``: ErgunWenYu | DiFelice | SchillerNaumann; ``representation``: what a
+    ``drag``: DiFelice (default) | ErgunWenYu | SchillerNaumann; ``representation``: what a
     particle stands for in the void fraction (``void_fraction.Volume`` in 3D;
     ``Slab(depth)`` (default: one particle diameter deep) or ``Kawaguchi(depth)``
     in 2D); ``alpha_min``: the smallest void fraction the fluid accepts (a denser
@@ -56,7 +56,7 @@ class CoupledModel:
     def __init__(self, dem, fluid, drag=None, representation=None, alpha_min=0.25, min_cell_diameters=1.5,
                  reaction_relaxation=1.0, bead_courant=0.5, max_void_change=0.05):
         self.dem, self.fluid = dem, fluid
-        self.drag = drag or ErgunWenYu()
+        self.drag = drag or DiFelice()
         self._law = self.drag.params()
         gr = fluid.grid
         p = dem.particles

@@ -26,6 +26,16 @@ the fluid (SPEC eq. 1 and 7), as the coupling uses them.
   (2003, Ind. Eng. Chem. Res. 42) continuous weight
       phi = 1/2 + atan(262.5 (a - switch)) / pi,  K = (1 - phi) K_Ergun + phi K_WenYu
   (262.5 = 150 x 1.75; at a = 0.8 the step jumps K by a factor of ~2).
+The default is ``di-felice``: of the laws here it is the one that passes both
+checks of a consistent closure (measured, validation/packed-bed and
+validation/hindered-settling): a fixed bed at a = 0.4 within 4.3 % of Ergun,
+and suspension speeds within 2.7 % of Richardson-Zaki over a = 0.5-0.99
+(relative to its own single-bead speed, 0.427 m/s for a 5 mm glass bead,
+10 % below Schiller-Naumann's 0.478: Dallavalle's C_D).  ``ergun-wen-yu`` in
+model-A form passes the packed bed but, on its Ergun branch, settles 25-47 %
+slower than Richardson-Zaki at a = 0.5-0.78: Ergun's fixed-bed law
+over-predicts the drag of an expanded suspension (up to 2x).
+
 * ``di-felice`` (Di Felice 1994, Int. J. Multiphase Flow 20):
       K = 1/2 C_D rho (pi d^2 / 4) |u_r| a^(2 - chi),  C_D = (0.63 + 4.8 / sqrt(Re))^2,
       chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2),  Re = rho a |u_r| d / mu
