@@ -43,7 +43,7 @@ def test_a_signal_leaves_a_checkpoint_that_resumes_bitwise(tmp_path, sig):
         pytest.skip("the run ended before the signal")
     assert p.returncode == 130, err
     assert s["status"] == "interrupted" and s["sim_time_s"] < 0.6
-    assert (cut / "checkpoint.pkl").exists() and "Traceback" not in err
+    assert (cut / "checkpoint.npz").exists() and "Traceback" not in err
     code, _, err = run_cli(["resume", str(cut), "--no-progress"])
     assert code == 0, err
     assert (ref / "timeseries.csv").read_bytes() == (cut / "timeseries.csv").read_bytes()
@@ -53,13 +53,93 @@ def test_what_cannot_be_resumed_says_why(tmp_path):
     code, _, err = run_cli(["resume", str(tmp_path / "none")])
     assert code == 2 and "is not a folder" in err
     code, _, err = run_cli(["resume", str(tmp_path)])
-    assert code == 2 and "no checkpoint.pkl" in err
-    (tmp_path / "checkpoint.pkl").write_bytes(b"not a pickle")
-    code, _, err = run_cli(["resume", str(tmp_path)])
-    assert code == 2 and "cannot be read" in err and "Traceback" not in err
+    assert code == 2 and "no case.toml" in err
     run = tmp_path / "run"
     assert run_cli(["run", "dam-break-obstacle", "--out", str(run), *FAST, "--set", "time.end=0.02"])[0] == 0
+    good = (run / "checkpoint.npz").read_bytes()
+    (run / "checkpoint.npz").write_bytes(b"not a checkpoint")
+    code, _, err = run_cli(["resume", str(run)])
+    assert code == 2 and "cannot be read" in err and "Traceback" not in err
+    (run / "checkpoint.npz").write_bytes(good)
     code, _, err = run_cli(["resume", str(run), "--set", "fluid.cfl=0.5"])
     assert code == 2 and "only time.* and output.*" in err
     code, _, err = run_cli(["resume", str(run), "--set", "time.end=0.01"])
     assert code == 2 and "before the checkpoint" in err
+
+
+def test_a_checkpoint_loads_no_code_and_must_belong_to_its_folder(tmp_path):
+    """Issue 13: resume ran the pickle it found; now the checkpoint is arrays and a manifest.
+    A pickle (the old format, or a crafted one) is refused without being loaded; a checkpoint
+    with flipped bytes, or one of another case copied in, is refused with the reason; a copied
+    folder resumes into itself, not into the folder it was copied from."""
+    import os
+    import shutil
+    import zipfile
+    import numpy as np
+    run, other = tmp_path / "run", tmp_path / "other"
+    assert run_cli(["run", "dam-break-obstacle", "--out", str(run), *FAST, "--set", "time.end=0.02",
+                    "--set", "output.paraview_interval=0.01"])[0] == 0
+    assert run_cli(["run", "still-water", "--out", str(other), *FAST, "--set", "time.end=0.02"])[0] == 0
+    with zipfile.ZipFile(run / "checkpoint.npz") as z:              # no pickled member anywhere
+        for name in z.namelist():
+            assert z.read(name)[:6] == b"\x93NUMPY"
+            with z.open(name) as f:
+                np.lib.format.read_magic(f)
+                assert np.lib.format.read_array_header_1_0(f)[2] != np.dtype(object)
+    good = (run / "checkpoint.npz").read_bytes()
+    # a crafted pickle under the old name: refused, never unpickled (it would write 'pwned')
+    (run / "checkpoint.npz").unlink()
+    import pickle
+
+    class Payload:
+        def __reduce__(self):
+            return (os.system, (f"touch {tmp_path / 'pwned'}",))
+    (run / "checkpoint.pkl").write_bytes(pickle.dumps(Payload()))
+    code, _, err = run_cli(["resume", str(run)])
+    assert code == 2 and "old pickle checkpoint" in err and not (tmp_path / "pwned").exists()
+    (run / "checkpoint.pkl").unlink()
+    # flipped bytes inside an array
+    bad = bytearray(good)
+    bad[len(bad) // 2:len(bad) // 2 + 20] = bytes(b ^ 0xFF for b in bad[len(bad) // 2:len(bad) // 2 + 20])
+    (run / "checkpoint.npz").write_bytes(bytes(bad))
+    code, _, err = run_cli(["resume", str(run)])
+    assert code == 2 and ("damaged" in err or "cannot be read" in err) and "Traceback" not in err
+    # another case's checkpoint copied in
+    shutil.copy(other / "checkpoint.npz", run / "checkpoint.npz")
+    code, _, err = run_cli(["resume", str(run)])
+    assert code == 2 and "another case" in err
+    # a copied folder resumes into itself
+    (run / "checkpoint.npz").write_bytes(good)
+    copy = tmp_path / "copy"
+    shutil.copytree(run, copy)
+    before = sorted(p.name for p in (run / "paraview").iterdir())
+    code, _, err = run_cli(["resume", str(copy), "--no-progress", "--set", "time.end=0.04"])
+    assert code == 0, err
+    assert sorted(p.name for p in (run / "paraview").iterdir()) == before
+    assert len(list((copy / "paraview").glob("fields_*.vtr"))) > len([b for b in before if b.startswith("fields_")])
+
+
+def test_coupled_hopper_resumes_bitwise_from_the_array_checkpoint(tmp_path):
+    """The coupled model rebuilt from case.toml with the checkpoint's state poured in (beads,
+    neighbour lists and contact history, the drag's frozen fluid, the fluid's fields, the
+    pressure's first guess, markers) continues exactly as the uninterrupted run."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    args = ["hopper", "--no-progress", "--set", "settle.max_time=0.2", "--set", "output.markers=200"]
+    assert run_cli(["run", *args, "--out", str(a), "--set", "time.end=0.24"])[0] == 0
+    assert run_cli(["run", *args, "--out", str(b), "--set", "time.end=0.12"])[0] == 0
+    code, _, err = run_cli(["resume", str(b), "--set", "time.end=0.24", "--no-progress"])
+    assert code == 0, err
+    assert (a / "timeseries.csv").read_bytes() == (b / "timeseries.csv").read_bytes()
+    sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    assert sa["deposit"] == sb["deposit"] and sa["dem_steps"] == sb["dem_steps"]
+
+
+def test_output_files_respect_the_umask(tmp_path):
+    import os
+    import subprocess
+    import sys
+    r = subprocess.run(f"umask 027 && {sys.executable} -m dumpflow run settle-slab --out {tmp_path / 'r'} "
+                       f"--no-progress --set time.end=0.01", shell=True, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for name in ("summary.json", "timeseries.csv", "case.toml", "checkpoint.npz"):
+        assert os.stat(tmp_path / "r" / name).st_mode & 0o777 == 0o640, name

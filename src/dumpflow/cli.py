@@ -39,7 +39,7 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("cases", help="list the built-in cases", description="List the built-in cases, one per line.")
 
     rs = sub.add_parser("resume", help="continue a run from its checkpoint",
-                        description="Continue the run in DIR from DIR/checkpoint.pkl (written every "
+                        description="Continue the run in DIR from DIR/checkpoint.npz (written every "
                                     "output.checkpoint_interval, at the end and on Ctrl-C/SIGTERM); the result is "
                                     "bitwise the run that was never stopped. --set may change time.* and output.*.")
     rs.add_argument("dir", help="the run's output folder")

@@ -212,51 +212,54 @@ class Simulation:
 
     # -- checkpoints -----------------------------------------------------------------------
     def write_checkpoint(self) -> None:
-        """DIR/checkpoint.pkl: the model and the records, enough to continue bitwise."""
+        """DIR/checkpoint.npz: the model's state and the records, enough to continue bitwise
+        (arrays and a manifest, no code: ``output.checkpoint``)."""
         if self.out is None:
             return
-        import pickle
-        from .output.files import write_atomic
-        state = {"version": __version__, "case": self.case.model_dump(mode="json"), "model": self.model,
-                 "rows": self.rows, "snapshots": self.snapshots, "frames": self.frames, "settle_info": self.settle_info,
-                 "paraview": self.paraview, "step_wall_time": self.step_wall_time, "time": self.model.time}
-        write_atomic(self.out / "checkpoint.pkl", pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
+        from .output import checkpoint
+        state = {"model": self.model, "rows": self.rows, "snapshots": self.snapshots, "frames": self.frames,
+                 "settle_info": self.settle_info, "step_wall_time": self.step_wall_time,
+                 "paraview_frames": self.paraview.frames if self.paraview is not None else None}
+        steps = getattr(self.model, "steps", 0)
+        checkpoint.save(self.out, state, self.case.model_dump(mode="json"), __version__, self.model.time, steps)
 
     @classmethod
     def resume(cls, out, overrides=None, progress=None) -> "Simulation":
         """A Simulation that continues the run in ``out`` from its checkpoint
-        (``overrides`` may change time.end and output settings only)."""
-        import pickle
-        from .case.loading import apply_overrides, validate_case
+        (``overrides`` may change time.end and output settings only).  The model is
+        built again from ``out``/case.toml and the checkpoint's state poured into it;
+        everything is written into ``out``, wherever the run first was."""
+        import copy
+        from .case import build_model
+        from .case.loading import apply_overrides, read_case_dict, validate_case
+        from .output import checkpoint
         out = Path(out)
-        ck = out / "checkpoint.pkl"
         if not out.is_dir():
             raise DumpflowError(f"resume: '{out}' is not a folder")
-        if not ck.exists():
-            raise DumpflowError(f"resume: '{out}' has no checkpoint.pkl (not a dumpflow run, or one from before "
-                                f"checkpoints); run it again with dumpflow run")
-        try:
-            state = pickle.loads(ck.read_bytes())
-        except Exception as e:                      # a truncated or foreign file
-            raise DumpflowError(f"resume: '{ck}' cannot be read ({type(e).__name__}); it is not a dumpflow checkpoint") from None
-        if state.get("version") != __version__:
-            raise DumpflowError(f"resume: the checkpoint was written by dumpflow {state.get('version')}, "
-                                f"this is {__version__}; continue it with that version")
-        import copy
-        data = apply_overrides(copy.deepcopy(state["case"]), overrides or [])
+        if not (out / "case.toml").exists():
+            raise DumpflowError(f"resume: '{out}' has no case.toml: it is not a dumpflow run folder")
+        data, _ = read_case_dict(str(out / "case.toml"))
+        saved = validate_case(data, str(out / "case.toml"))
+        manifest, arrays = checkpoint.load(out, saved.model_dump(mode="json"), __version__)
         for item in overrides or []:
             key = item.split("=", 1)[0].strip()
             if not (key.startswith("time.") or key.startswith("output.")):
                 raise DumpflowError(f"resume --set {key}: only time.* and output.* may change when a run continues")
-        case = validate_case(data, str(out / "case.toml"))
-        if case.time.end < state["time"] - 1e-12:
+        case = validate_case(apply_overrides(copy.deepcopy(data), overrides or []), str(out / "case.toml"))
+        if case.time.end < manifest["time_s"] - 1e-12:
             raise DumpflowError(f"resume: time.end = {case.time.end:g} s is before the checkpoint "
-                                f"(t = {state['time']:.6g} s)")
+                                f"(t = {manifest['time_s']:.6g} s)")
+        fresh = {"model": build_model(saved), "rows": [], "snapshots": [], "frames": [], "settle_info": None,
+                 "step_wall_time": 0.0, "paraview_frames": None}
+        state = checkpoint.restore(fresh, manifest["tree"], arrays)
         sim = cls(case, state["model"], out, progress=progress)
-        sim.rows, sim.snapshots, sim.frames = state["rows"], state["snapshots"], state.get("frames", [])
-        sim.settle_info, sim.paraview = state["settle_info"], state["paraview"]
-        sim.step_wall_time = state["step_wall_time"]
-        if case.time.end != state["case"]["time"]["end"]:
+        sim.rows, sim.snapshots, sim.frames = state["rows"], state["snapshots"], state["frames"]
+        sim.settle_info, sim.step_wall_time = state["settle_info"], state["step_wall_time"]
+        if state["paraview_frames"] is not None:
+            from .output.paraview import ParaViewSeries
+            sim.paraview = ParaViewSeries(out)
+            sim.paraview.frames = {k: [tuple(f) for f in v] for k, v in state["paraview_frames"].items()}
+        if case.time.end != saved.time.end:
             write_toml(out / "case.toml", case.model_dump(mode="json"))
         return sim
 

@@ -105,7 +105,7 @@ class Output(_Section):
     animation_interval: float = Field(0.0, ge=0, description=(
         "time between the frames of figures/animation.gif (water and beads) [s]; 0: no animation"))
     checkpoint_interval: float = Field(0.1, ge=0, description=(
-        "simulated time between checkpoints (checkpoint.pkl, for dumpflow resume) [s]; 0: only at the end "
+        "simulated time between checkpoints (checkpoint.npz, for dumpflow resume) [s]; 0: only at the end "
         "and on a signal"))
 
 

@@ -16,6 +16,10 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
+# files get the permissions the user's umask gives (mkstemp alone makes them 0600)
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
+
 
 def write_atomic(path: str | Path, text: str | bytes) -> Path:
     """Write text (UTF-8) or bytes to ``path`` through a temporary file and a rename."""
@@ -23,6 +27,7 @@ def write_atomic(path: str | Path, text: str | bytes) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.fchmod(fd, 0o666 & ~_UMASK)
         binary = isinstance(text, bytes)
         with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
             f.write(text)

@@ -1,0 +1,181 @@
+"""Checkpoints that load no code: arrays plus a JSON manifest in one ``.npz``.
+
+A checkpoint holds the state of a run, enough to continue it bitwise: every
+array and number of the model's objects (particles, neighbour lists, contact
+history, the fluid's fields, the pressure's first guess, markers, counters)
+and the run's records (time-series rows, snapshots, animation frames).  It
+holds no objects: on resume the model is built again from the folder's
+``case.toml`` by the same constructors a run uses, and the state is poured
+into it (``state_tree`` / ``restore``); the laws and parameters come from the
+case, never from the file.
+
+File: ``checkpoint.npz``, read with ``allow_pickle=False`` (NumPy refuses an
+object array instead of unpickling it), one array per state array plus
+``manifest``, the UTF-8 JSON of: format, dumpflow version, the SHA-256 of the
+resolved case, time, steps, the state tree (numbers, strings, the names of
+the arrays) and the SHA-256 of every array's bytes in order.  One file,
+written atomically, so the last consistent checkpoint is replaced only by a
+complete new one.  ``load`` refuses, with the reason, a file that is not a
+checkpoint, of another format or version, of another case than the folder's,
+or whose arrays do not match their checksum.
+
+Why not pickle (as before): a pickle runs code when loaded, so resuming a run
+folder received from someone else ran whatever it held.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DumpflowError
+
+FORMAT = 1
+NAME = "checkpoint.npz"
+
+
+def case_hash(case_dict: dict) -> str:
+    """SHA-256 of the resolved case (canonical JSON)."""
+    return hashlib.sha256(json.dumps(case_dict, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def _is_namedtuple(x) -> bool:
+    return isinstance(x, tuple) and hasattr(x, "_fields")
+
+
+def state_tree(obj, arrays: dict, path: str = "s", _open=None):
+    """The JSON tree of ``obj``'s state; its arrays go into ``arrays`` under their path.
+    Parameter objects (pydantic models) and slices are rebuilt from the case: skipped."""
+    _open = set() if _open is None else _open
+    if isinstance(obj, (dict, list, tuple)) or hasattr(obj, "__dict__"):
+        if id(obj) in _open:
+            raise DumpflowError(f"checkpoint: {path} refers back to itself (internal error)")
+        _open.add(id(obj))
+        try:
+            return _tree(obj, arrays, path, _open)
+        finally:
+            _open.discard(id(obj))
+    return _tree(obj, arrays, path, _open)
+
+
+def _tree(obj, arrays, path, _open):
+    sub = lambda v, p: state_tree(v, arrays, p, _open)  # noqa: E731
+    if isinstance(obj, np.ndarray):
+        if obj.dtype == object:
+            raise DumpflowError(f"checkpoint: {path} is an object array (internal error)")
+        arrays[path] = obj
+        return {"$a": path}
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if obj is None or isinstance(obj, (bool, int, float, str)):
+        return obj
+    if isinstance(obj, dict):
+        return {"$d": {str(k): sub(v, f"{path}.{k}") for k, v in obj.items()}}
+    if _is_namedtuple(obj):
+        return {"$n": [sub(v, f"{path}.{f}") for f, v in zip(obj._fields, obj)]}
+    if isinstance(obj, (list, tuple)):
+        return {"$l" if isinstance(obj, list) else "$t": [sub(v, f"{path}[{i}]") for i, v in enumerate(obj)]}
+    if hasattr(obj, "model_dump") or isinstance(obj, slice) or (
+            dataclasses.is_dataclass(obj) and obj.__dataclass_params__.frozen):
+        return {"$skip": type(obj).__name__}           # parameters: rebuilt from the case
+    if hasattr(obj, "__dict__"):
+        return {"$o": {k: sub(v, f"{path}.{k}") for k, v in vars(obj).items()}}
+    raise DumpflowError(f"checkpoint: cannot store {path} of type {type(obj).__name__} (internal error)")
+
+
+def restore(target, tree, arrays):
+    """The state of ``tree`` poured into ``target`` (an object of the same structure, built
+    from the case); returns the value to put where ``target`` was."""
+    if isinstance(tree, dict):
+        if "$a" in tree:
+            return np.array(arrays[tree["$a"]], copy=True, order="C")
+        if "$skip" in tree:
+            return target
+        if "$d" in tree:
+            old = target if isinstance(target, dict) else {}
+            return {k: restore(old.get(k), v, arrays) for k, v in tree["$d"].items()}
+        if "$n" in tree:
+            if not _is_namedtuple(target) or len(target) != len(tree["$n"]):
+                raise DumpflowError("checkpoint: its structure does not match the model the case builds")
+            return type(target)(*[restore(t, v, arrays) for t, v in zip(target, tree["$n"])])
+        for key, kind in (("$l", list), ("$t", tuple)):
+            if key in tree:
+                old = list(target) if isinstance(target, (list, tuple)) and len(target) == len(tree[key]) \
+                    else [None] * len(tree[key])
+                return kind(restore(t, v, arrays) for t, v in zip(old, tree[key]))
+        if "$o" in tree:
+            if target is None:              # made lazily on first use (a solver's work space): made again
+                return None
+            if not hasattr(target, "__dict__"):
+                raise DumpflowError("checkpoint: its structure does not match the model the case builds")
+            for k, v in tree["$o"].items():
+                setattr(target, k, restore(getattr(target, k, None), v, arrays))
+            return target
+    return tree
+
+
+def _digest(arrays: dict, names: list[str]) -> str:
+    h = hashlib.sha256()
+    for n in names:
+        a = np.ascontiguousarray(arrays[n])
+        h.update(n.encode())
+        h.update(str(a.dtype).encode())
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def save(folder: Path, state: dict, case_dict: dict, version: str, time: float, steps: int) -> Path:
+    """Write ``folder``/checkpoint.npz atomically from a state dict of objects and records."""
+    from .files import write_atomic
+    arrays: dict = {}
+    tree = state_tree(state, arrays)
+    names = list(arrays)
+    manifest = {"format": FORMAT, "dumpflow_version": version, "case_sha256": case_hash(case_dict),
+                "time_s": float(time), "steps": int(steps), "tree": tree, "arrays": names,
+                "arrays_sha256": _digest(arrays, names)}
+    buf = io.BytesIO()
+    np.savez(buf, manifest=np.frombuffer(json.dumps(manifest).encode(), np.uint8),
+             **{f"a{i}": arrays[n] for i, n in enumerate(names)})
+    return write_atomic(Path(folder) / NAME, buf.getvalue())
+
+
+def load(folder: Path, case_dict: dict, version: str) -> tuple[dict, dict]:
+    """(the state tree, its arrays by path) of ``folder``/checkpoint.npz, checked against the
+    folder's case and this dumpflow; DumpflowError with the reason otherwise."""
+    path = Path(folder) / NAME
+    if not path.exists():
+        old = Path(folder) / "checkpoint.pkl"
+        if old.exists():
+            raise DumpflowError(f"resume: '{old}' is the old pickle checkpoint, which runs code when loaded; this "
+                                f"dumpflow does not load it: run the case again")
+        raise DumpflowError(f"resume: '{folder}' has no {NAME} (not a dumpflow run, or one stopped before its "
+                            f"first checkpoint); run it again with dumpflow run")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            manifest = json.loads(bytes(z["manifest"]).decode())
+            names = manifest["arrays"]
+            arrays = {n: z[f"a{i}"] for i, n in enumerate(names)}
+    except DumpflowError:
+        raise
+    except Exception as e:                          # truncated, foreign, object arrays
+        raise DumpflowError(f"resume: '{path}' cannot be read ({type(e).__name__}: {e}); it is not a dumpflow "
+                            f"checkpoint") from None
+    if manifest.get("format") != FORMAT:
+        raise DumpflowError(f"resume: '{path}' is checkpoint format {manifest.get('format')}, this dumpflow reads "
+                            f"format {FORMAT}")
+    if manifest.get("dumpflow_version") != version:
+        raise DumpflowError(f"resume: the checkpoint was written by dumpflow {manifest.get('dumpflow_version')}, "
+                            f"this is {version}; continue it with that version")
+    if manifest.get("case_sha256") != case_hash(case_dict):
+        raise DumpflowError(f"resume: '{path}' belongs to another case than '{Path(folder) / 'case.toml'}' (their "
+                            f"hashes differ): the checkpoint was copied in, or the folder's case was edited or "
+                            f"replaced by a run that stopped before its first checkpoint; run the case again")
+    if _digest(arrays, names) != manifest.get("arrays_sha256"):
+        raise DumpflowError(f"resume: '{path}' is damaged (its arrays do not match their checksum); run the case "
+                            f"again")
+    return manifest, arrays
