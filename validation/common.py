@@ -18,7 +18,7 @@ HERE = Path(__file__).resolve().parent
 
 def run_case(name: str, out: Path, overrides: list[str] | None = None) -> tuple[dict, dict]:
     import dumpflow
-    summary = dumpflow.run(name, out=out, overrides=overrides or [], progress=None)
+    summary = dumpflow.run(name, out=out, overrides=overrides or [], progress=None, force=True)
     return summary, read_series(out / "timeseries.csv")
 
 

@@ -9,14 +9,15 @@ from .simulation import Simulation
 
 
 def run(case: str | Path | Case | None = None, out: str | Path | None = None,
-        overrides: list[str] | None = None, progress: bool | None = False) -> dict:
+        overrides: list[str] | None = None, progress: bool | None = False, force: bool = False) -> dict:
     """Run a case (built-in name, TOML path or a ``Case``) and return its summary.
 
     With ``out`` the outputs (summary.json, timeseries.csv, case.toml,
-    particles_final.csv) are written there.
+    particles_final.csv) are written there; a folder that holds a run already is
+    refused unless ``force`` (which replaces it).
     """
     c = case if isinstance(case, Case) else load_case(case, overrides)
-    sim = Simulation(c, build_model(c), out, progress=progress)
+    sim = Simulation(c, build_model(c), out, progress=progress, force=force)
     return sim.run()
 
 

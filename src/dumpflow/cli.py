@@ -25,6 +25,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a case key, e.g. --set time.end=0.5 (repeatable; values are TOML)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar or log lines")
+    r.add_argument("--force", action="store_true", help=(
+        "replace the run already in --out (without it a folder holding a run is refused, nothing changed)"))
     r.add_argument("--seeds", type=int, default=None, metavar="N", help=(
         "run an ensemble of N members (particles.insertion.seed = the case's seed, +1, ...) into OUT/seed-S/ "
         "and write OUT/ensemble.json: mean, standard deviation, min, max of every summary number"))
@@ -56,12 +58,15 @@ def _parser() -> argparse.ArgumentParser:
                                    "its reference data and tolerance, and write REPORT.md and report.json.")
     v.add_argument("--report", default=None, help="folder for the report (default: validation/)")
     v.add_argument("--cases", nargs="+", default=None, help="only these cases")
+    v.add_argument("--checks", default=None, metavar="DIR", help=(
+        "run the checks in DIR/<case>/check.py (default: the ones shipped with this dumpflow's source)"))
     return ap
 
 
 def _cmd_validate(args) -> int:
     from .validate import run_validation
-    return run_validation(Path(args.report) if args.report else None, args.cases)
+    return run_validation(Path(args.report) if args.report else None, args.cases,
+                          Path(args.checks) if args.checks else None)
 
 
 def _cmd_resume(args) -> int:
@@ -72,11 +77,20 @@ def _cmd_resume(args) -> int:
     try:
         s = sim.run(resume=True)
     except Interrupted:
-        print(f"dumpflow: interrupted; outputs and a checkpoint at t = {sim.model.time:.4g} s are in {args.dir}",
-              file=sys.stderr)
+        print(_interrupted_message(sim, args.dir), file=sys.stderr)
         return 130
     print(f"sim_time_s {s['sim_time_s']:.6g}; outputs in {args.dir}/")
     return 0
+
+
+def _interrupted_message(sim, out) -> str:
+    """What an interrupted run left, truly: the outputs up to now, and the checkpoint if one was written."""
+    t = sim.model.time
+    if sim.checkpoint_time is not None:
+        ck = (f"a checkpoint at t = {sim.checkpoint_time:.6g} s (dumpflow resume {out} continues from it)")
+    else:
+        ck = "no checkpoint (the run stopped before its first one: run it again)"
+    return f"dumpflow: interrupted at t = {t:.6g} s; the outputs up to then and {ck} are in {out}"
 
 
 def _cmd_plot(args) -> int:
@@ -146,9 +160,14 @@ def _cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / case.name
     if out.exists() and not out.is_dir():
         raise DumpflowError(f"--out {out}: exists and is not a folder")
+    from .output.run_folder import holds_a_run
+    if args.seeds is None and not args.force and out.is_dir() and holds_a_run(out):
+        raise DumpflowError(f"--out {out} holds a run already (summary.json / case.toml): nothing was changed; "
+                            f"--force replaces it, dumpflow resume {out} continues it")
     if args.seeds is not None:
         from .ensemble import describe, run_ensemble
-        res = run_ensemble(args.case, args.overrides, args.seeds, out, progress=not args.no_progress)
+        res = run_ensemble(args.case, args.overrides, args.seeds, out, progress=not args.no_progress,
+                           force=args.force)
         for line in describe(res["statistics"]):
             print(line)
         print(f"ensemble of {res['n_members']} in {out}/ (ensemble.json, seed-*/)")
@@ -160,12 +179,16 @@ def _cmd_run(args) -> int:
     else:
         what = f"fluid grid {model.grid.describe()}"
     print(f"[dumpflow] {case.name}: {what}, t_end {case.time.end:g} s -> {out}", file=sys.stderr)
-    sim = Simulation(case, model, out, progress=not args.no_progress)
+    late = sorted(t for t in set(case.output.snapshot_times) | set(case.output.contact_force_times)
+                  if t > case.time.end)
+    if late:
+        print(f"[dumpflow] note: output.snapshot_times / contact_force_times {late} s are after time.end and "
+              f"will not be drawn", file=sys.stderr)
+    sim = Simulation(case, model, out, progress=not args.no_progress, force=args.force)
     try:
         s = sim.run()
     except Interrupted:
-        print(f"dumpflow: interrupted; outputs and a checkpoint at t = {model.time:.4g} s are in {out} "
-              f"(dumpflow resume {out})", file=sys.stderr)
+        print(_interrupted_message(sim, out), file=sys.stderr)
         return 130
     keys = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
             "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",

@@ -50,7 +50,8 @@ def statistics(summaries: list[dict]) -> dict[str, dict]:
     return stats
 
 
-def run_ensemble(case_name, overrides: list[str], seeds: int, out: Path, progress: bool = False) -> dict:
+def run_ensemble(case_name, overrides: list[str], seeds: int, out: Path, progress: bool = False,
+                 force: bool = False) -> dict:
     """Run the case over ``seeds`` insertion seeds into ``out``/seed-S/ and write ensemble.json."""
     from .case import build_model, load_case
     from .simulation import Simulation
@@ -66,7 +67,7 @@ def run_ensemble(case_name, overrides: list[str], seeds: int, out: Path, progres
         case = load_case(case_name, list(overrides) + [f"particles.insertion.seed={seed}"])
         folder = out / f"seed-{seed}"
         print(f"[dumpflow] ensemble member {k + 1}/{seeds}: seed {seed} -> {folder}", file=sys.stderr, flush=True)
-        summaries.append(Simulation(case, build_model(case), folder, progress=progress).run())
+        summaries.append(Simulation(case, build_model(case), folder, progress=progress, force=force).run())
         members.append({"seed": seed, "folder": folder.name})
     result = {"case": base.name, "members": members, "n_members": seeds, "statistics": statistics(summaries)}
     write_json(out / "ensemble.json", result)

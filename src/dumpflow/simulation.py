@@ -33,8 +33,12 @@ class Interrupted(Exception):
 class Simulation:
     """Runs a model built from ``case`` and writes its outputs into ``out``."""
 
-    def __init__(self, case, model, out: str | Path | None = None, progress: bool | None = None):
+    def __init__(self, case, model, out: str | Path | None = None, progress: bool | None = None,
+                 force: bool = False):
         self.case = case
+        self.force = bool(force)          # replace a run already in ``out`` (else refused)
+        self.checkpoint_time: float | None = None   # the time of the last checkpoint written [s]
+        self._hard_stop = False
         self.model = model
         self.out = Path(out) if out is not None else None
         self.progress = progress
@@ -131,7 +135,17 @@ class Simulation:
         With ``resume`` the model and the records come from a checkpoint
         (``Simulation.resume``) and the run continues from its time.  SIGINT
         and SIGTERM are caught: the run stops at the next output time, writes a
-        checkpoint and every output, and raises ``Interrupted``."""
+        checkpoint and every output, and raises ``Interrupted``; a second one
+        stops at once and keeps the last checkpoint as it was.  The output
+        folder is claimed first (``output.run_folder``): a folder holding another
+        run is refused unless ``force``, and a second writer is refused."""
+        if self.out is None:
+            return self._run(resume)
+        from .output.run_folder import RunFolder
+        with RunFolder(self.out, force=self.force, resume=resume):
+            return self._run(resume)
+
+    def _run(self, resume: bool) -> dict:
         c, m = self.case, self.model
         start = _time.perf_counter()
         t0 = _time.perf_counter()
@@ -190,21 +204,46 @@ class Simulation:
             raise
         except (KeyboardInterrupt, Interrupted):
             self.status, self.message = "interrupted", "stopped by a signal (Ctrl-C or SIGTERM)"
+            if self._hard_stop:
+                self.message += "; stopped at once by a second signal: the last checkpoint was kept as it was"
             raise Interrupted(self.message) from None
+        except DumpflowError as e:
+            self.status, self.message = "failed", str(e)
+            raise
+        except Exception as e:                      # a full disk, an unwritable file, ...
+            self.status, self.message = "failed", f"{type(e).__name__}: {e}"
+            raise DumpflowError(f"the run failed at t = {m.time:.6g} s: {self.message}") from None
         finally:
             for sig, h in old.items():
                 signal.signal(sig, h)
             self.wall_time = _time.perf_counter() - start
             if self.out is not None:
-                if self.status in ("completed", "interrupted") and getattr(self, "_main_started", False):
-                    self.write_checkpoint()
-                self.write_outputs()
+                self._write_final()
         return self.summary()
+
+    def _write_final(self) -> None:
+        """The outputs at the end, however the run ended; a checkpoint only at a consistent state
+        (the end, or the output time a first signal stopped at), never after a hard stop."""
+        try:
+            if self.status in ("completed", "interrupted") and getattr(self, "_main_started", False) \
+                    and not self._hard_stop:
+                self.write_checkpoint()
+            self.write_outputs()
+        except Exception as e:
+            if self.status != "failed":
+                self.status, self.message = "failed", f"writing the outputs: {type(e).__name__}: {e}"
+            try:                                     # at least say why, if anything can be written
+                write_json(self.out / "summary.json", self.summary())
+            except Exception:
+                pass
+            raise DumpflowError(f"the run's outputs could not all be written into {self.out}: "
+                                f"{type(e).__name__}: {e}") from None
 
     def _on_signal(self, signum, frame):
         """First signal: stop at the next output time (a consistent state to checkpoint);
         a second one stops at once."""
         if self._stop is not None:
+            self._hard_stop = True
             raise KeyboardInterrupt
         self._stop = signum
         print(f"[dumpflow] signal {signum}: stopping at the next output time (again to stop now)",
@@ -222,6 +261,7 @@ class Simulation:
                  "paraview_frames": self.paraview.frames if self.paraview is not None else None}
         steps = getattr(self.model, "steps", 0)
         checkpoint.save(self.out, state, self.case.model_dump(mode="json"), __version__, self.model.time, steps)
+        self.checkpoint_time = float(self.model.time)
 
     @classmethod
     def resume(cls, out, overrides=None, progress=None) -> "Simulation":

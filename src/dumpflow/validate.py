@@ -22,16 +22,20 @@ from .errors import DumpflowError
 from .output.files import write_atomic, write_json
 
 
-def validation_root() -> Path:
-    for base in (Path.cwd() / "validation", Path(__file__).resolve().parents[2] / "validation"):
-        if (base / "common.py").exists():
-            return base
-    raise DumpflowError("no validation checks found: they live in the source checkout's validation/ folder; "
-                        "run 'dumpflow validate' from a clone of the repository")
+def validation_root(checks: Path | None = None) -> Path:
+    """The checks shipped beside this dumpflow's source (``validation/`` of its checkout), or the
+    folder given explicitly; never the current folder's by chance (whoever wrote it)."""
+    base = Path(checks) if checks is not None else Path(__file__).resolve().parents[2] / "validation"
+    if (base / "common.py").exists():
+        return base
+    if checks is not None:
+        raise DumpflowError(f"validate --checks {checks}: no validation checks there (no common.py)")
+    raise DumpflowError("no validation checks found: they live in the validation/ folder of dumpflow's source "
+                        "checkout; install it from a clone (pip install -e .) or give --checks DIR")
 
 
-def run_validation(report_dir: Path | None = None, cases: list[str] | None = None) -> int:
-    root = validation_root()
+def run_validation(report_dir: Path | None = None, cases: list[str] | None = None, checks: Path | None = None) -> int:
+    root = validation_root(checks)
     found = sorted(p.parent.name for p in root.glob("*/check.py"))
     if cases:
         unknown = sorted(set(cases) - set(found))

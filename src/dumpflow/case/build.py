@@ -166,6 +166,12 @@ def _build_model(case: Case, particles: ParticleSet | None = None):
 
 
 def build_dem(case: Case, particles: ParticleSet | None = None) -> DEMModel:
+    if case.settle.enabled:                # before anything runs or is written: a wall that is not there
+        names = {getattr(w, "name", "") for w in case.walls}
+        missing = [n for n in case.settle.release_walls if n not in names]
+        if missing:
+            raise DumpflowError(f"settle.release_walls names {missing}, but no wall has that name; the walls are "
+                                f"named {sorted(n for n in names if n)}")
     p = particles if particles is not None else build_particles(case)
     d = case.dem
     return DEMModel(p, case.walls, contact=d.contact, rolling=d.rolling, gravity=case.gravity,

@@ -19,7 +19,7 @@ SideKind = Literal["no-slip", "free-slip", "open", "inlet"]
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class Block(_Section):

@@ -21,9 +21,13 @@ from .fluid_schema import CouplingSpec, DamBreak, FluidSpec, Gauge
 
 Vec3 = tuple[float, float, float]
 
+# the most records a run may keep in memory and write: a typo in an interval otherwise
+# allocated gigabytes before failing (time.output_interval = 1e-9: 5 GB, MemoryError)
+MAX_ROWS, MAX_FRAMES, MAX_BINS = 1_000_000, 100_000, 1_000_000
+
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class Domain(_Section):
@@ -57,7 +61,8 @@ class DEM(_Section):
 
     contact: ContactSpec = Field(default_factory=LinearSpringDashpot)
     rolling: RollingSpec = Field(default_factory=NoRollingResistance)
-    dt: float | Literal["auto"] = Field("auto", description="DEM time step [s], or 'auto' for the stable limit")
+    dt: Annotated[float, Field(gt=0)] | Literal["auto"] = Field("auto", description=(
+        "DEM time step [s] (> 0), or 'auto' for the stable limit"))
     safety: float = Field(0.25, gt=0, le=1, description="fraction of the single-contact stability bound used [-]")
     steps_per_contact: float = Field(20.0, ge=5, description="steps that must resolve the contact period [-]")
     skin: float | None = Field(None, gt=0, description="Verlet-list skin [m]; default 0.1 x the largest diameter")
@@ -96,7 +101,7 @@ class Deposit(_Section):
 class Output(_Section):
     """What a run writes beyond the contract files."""
 
-    markers: int = Field(0, ge=0, description="massless marker particles carried by the water, for pictures [-]")
+    markers: int = Field(0, ge=0, le=10_000_000, description="massless marker particles carried by the water, for pictures [-]")
     snapshot_times: list[float] = Field(default_factory=list, description="times of the snapshot figures [s]")
     contact_force_times: list[float] = Field(default_factory=list, description="times of the contact-force figures [s]")
     figures: bool = Field(True, description="write PNG figures into figures/ (needs matplotlib)")
@@ -112,7 +117,8 @@ class Output(_Section):
 class Case(_Section):
     """A dumpflow case: particles, fluid, or both."""
 
-    name: str = "case"
+    name: str = Field("case", pattern=r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}$", description=(
+        "the case's name; the default output folder is runs/NAME (letters, digits, '_', '-', '.'; no path)"))
     description: str = ""
     dimension: Literal[2, 3] = 3
     gravity: Vec3 = (0.0, -9.81, 0.0)
@@ -150,11 +156,40 @@ class Case(_Section):
             raise ValueError("dimension = 2 needs a flat domain: domain.lower z == domain.upper z")
         if self.dimension == 3 and flat:
             raise ValueError("dimension = 3 needs a domain of non-zero z extent (or set dimension = 2)")
+        self._check_outputs()
         if self.fluid is not None:
             self._check_fluid()
             if self.particles is not None:           # the 2D slab keys, refused in 3D
                 self.coupling.representation(self.dimension, self.particles.count, self.particles.diameter)
         return self
+
+    def _check_outputs(self):
+        t, o = self.time, self.output
+        counts = [("time.output_interval", t.output_interval, MAX_ROWS, "rows of timeseries.csv")]
+        for key, v in (("output.paraview_interval", o.paraview_interval), ("output.animation_interval",
+                       o.animation_interval), ("output.checkpoint_interval", o.checkpoint_interval)):
+            if v:
+                counts.append((key, v, MAX_FRAMES, "frames"))
+        for key, v, most, what in counts:
+            n = t.end / v
+            if n > most:
+                raise ValueError(f"{key} = {v:g} s over time.end = {t.end:g} s gives {n:.3g} {what}; at most "
+                                 f"{most:,} (raise {key} to at least {t.end / most:.3g} s)")
+        for key in ("snapshot_times", "contact_force_times"):
+            bad = [x for x in getattr(o, key) if x < 0.0]
+            if bad:
+                raise ValueError(f"output.{key}: {bad} are before the release (t = 0); times are >= 0 s")
+            if len(getattr(o, key)) > 1000:
+                raise ValueError(f"output.{key}: {len(getattr(o, key))} times; at most 1,000 figures")
+        if self.deposit is not None and self.deposit.bin_width is not None and self.domain is not None:
+            n = (self.domain.upper[0] - self.domain.lower[0]) / self.deposit.bin_width
+            if n > MAX_BINS:
+                raise ValueError(f"deposit.bin_width = {self.deposit.bin_width:g} m gives {n:.3g} bins across the "
+                                 f"domain; at most {MAX_BINS:,}")
+        names = [g.name for g in self.all_gauges()]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"gauges: the names {dup} are used twice; each gauge needs its own name")
 
     def all_gauges(self) -> list[Gauge]:
         return list(self.gauges) + (list(self.dam_break.gauges) if self.dam_break is not None else [])

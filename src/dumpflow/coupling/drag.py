@@ -132,7 +132,7 @@ class ErgunWenYu(BaseModel):
     """Ergun below ``switch`` void fraction, Wen-Yu above (the paper's law), in
     the consistent model-A form by default."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     law: Literal["ergun-wen-yu"] = "ergun-wen-yu"
     switch: float = Field(0.8, gt=0, lt=1, description="void fraction of the Ergun / Wen-Yu switch [-]")
     form: Literal["model-a", "as-printed"] = Field("model-a", description=(
@@ -150,7 +150,7 @@ class ErgunWenYu(BaseModel):
 class DiFelice(BaseModel):
     """Di Felice (1994)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     law: Literal["di-felice"] = "di-felice"
 
     def params(self):
@@ -160,7 +160,7 @@ class DiFelice(BaseModel):
 class SchillerNaumann(BaseModel):
     """An isolated sphere, Schiller & Naumann (1933)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     law: Literal["schiller-naumann"] = "schiller-naumann"
 
     def params(self):

@@ -76,7 +76,7 @@ face_value = law_dispatcher("face_value", 3, {
 class Upwind(BaseModel):
     """First-order upwind advection (the paper's scheme)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     scheme: Literal["upwind"] = "upwind"
 
     def params(self):
@@ -86,7 +86,7 @@ class Upwind(BaseModel):
 class TVD(BaseModel):
     """Bounded second-order advection with a flux limiter."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     scheme: Literal["tvd"] = "tvd"
     limiter: Literal["van-leer", "minmod", "superbee"] = "van-leer"
 

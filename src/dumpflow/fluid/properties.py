@@ -35,7 +35,7 @@ from .._numba import njit
 class Fluids(BaseModel):
     """Water and air properties [kg/m^3, Pa s] (SPEC §4 defaults)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
     water_density: float = Field(1000.0, gt=0, description="water density [kg/m^3]")
     water_viscosity: float = Field(1.0e-3, gt=0, description="water dynamic viscosity [Pa s]")

@@ -46,7 +46,7 @@ K_MIN, EPS_MIN = 1e-12, 1e-14
 class Laminar(BaseModel):
     """No turbulence model: mu_t = 0."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     model: Literal["laminar"] = "laminar"
 
     def initialise(self, state, grid):
@@ -65,7 +65,7 @@ class Laminar(BaseModel):
 class KEpsilon(BaseModel):
     """Standard k-epsilon with log-law wall functions (SPEC §3)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     model: Literal["k-epsilon"] = "k-epsilon"
     C_mu: float = Field(0.09, gt=0)
     C_1: float = Field(1.44, gt=0)

@@ -32,7 +32,7 @@ HertzParams = namedtuple("HertzParams", "y_star g_star damping friction")
 
 
 class _Law(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
 
 # --- linear spring-dashpot (the paper's law) --------------------------------

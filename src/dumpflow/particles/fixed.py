@@ -16,7 +16,7 @@ class FixedParticleLine(BaseModel):
     """A row of fixed spheres with centres from ``start`` to ``end`` [m],
     ``spacing`` apart (default: one diameter, touching)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
     name: str = ""
     start: Vec3
     end: Vec3

@@ -23,11 +23,11 @@ class RandomFill(BaseModel):
     """Random non-overlapping spheres in the box ``lower``..``upper`` [m]
     (a flat axis, lower == upper, puts every centre on that plane)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
     type: Literal["random"] = "random"
     lower: Vec3
     upper: Vec3
-    seed: int = Field(12345, description="random seed; the same seed gives the same pack")
+    seed: int = Field(12345, ge=0, lt=2 ** 63, description="random seed; the same seed gives the same pack")
     max_attempts: int = Field(2000, gt=0, description="candidate draws per sphere before giving up")
 
     @model_validator(mode="after")

@@ -88,7 +88,7 @@ def constant_rolling_torque(params, fn, r_eff, wx, wy, wz):
 class NoRollingResistance(BaseModel):
     """Spheres roll without resistance (the paper)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
     law: Literal["none"] = "none"
 
     @property
@@ -102,7 +102,7 @@ class NoRollingResistance(BaseModel):
 class ConstantRollingTorque(BaseModel):
     """Rolling friction torque mu_r R* F_n against the relative rotation."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
     law: Literal["constant-torque"] = "constant-torque"
     coefficient: float = Field(..., ge=0, description="rolling friction coefficient mu_r [-]")
 

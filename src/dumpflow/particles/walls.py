@@ -37,7 +37,7 @@ def check_box_order(lower, upper, label: str) -> None:
 
 
 class _Wall(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
     name: str = Field("", description="label, e.g. 'gate' for a wall removed at release")
 
 

@@ -1,0 +1,122 @@
+"""A run folder is a unit (issue 13): nothing is touched before the case is accepted, a folder
+holding a run is refused unless --force, one writer at a time, a failed run says why and leaves
+no temporary file, a second signal keeps the last checkpoint, and the case's name cannot
+choose a path."""
+import json
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from .test_cli import run_cli
+
+QUICK = ["--no-progress", "--set", "time.end=0.02"]
+
+
+def _files(folder):
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "R"
+    code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK])
+    assert code == 0, err
+    return out
+
+
+def test_rejected_runs_leave_the_run_folder_byte_identical(finished):
+    before = _files(finished)
+    for args in (["hopper-dem", "--set", 'settle.release_walls=["nope"]'], ["settle-slab", "--set", "gravity=[0,nan,0]"],
+                 ["settle-slab", "--set", "domain.lower=[nan,0,0]"], ["settle-slab", "--set", "output.snapshot_times=[nan]"],
+                 ["settle-slab", "--set", "output.snapshot_times=[-0.1]"],
+                 ["dam-break", "--set", "time.output_interval=1e-9"],
+                 ["settle-slab", "--set", "deposit={floor_y=0.0,bin_width=1e-300}"],
+                 ["settle-slab", "--set", "time.end=inf"], ["settle-slab", "--set", "dem.dt=-1e-6"],
+                 ["settle-slab", "--set", "particles.insertion.seed=-1"],
+                 ["settle-slab"]):                                   # a good case, but the folder holds a run
+        code, _, err = run_cli(["run", *args, "--out", str(finished), "--no-progress"])
+        assert code == 2 and "Traceback" not in err, (args, err)
+    assert _files(finished) == before
+
+
+def test_force_replaces_a_run_and_leaves_none_of_the_old_files(tmp_path):
+    out = tmp_path / "R"
+    assert run_cli(["run", "dam-break-obstacle", "--out", str(out), *QUICK, "--set", "output.paraview_interval=0.01"])[0] == 0
+    assert (out / "paraview").is_dir()
+    code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK, "--force"])
+    assert code == 0, err
+    assert not (out / "paraview").exists() and json.loads((out / "summary.json").read_text())["case"] == "settle-slab"
+    assert not list(out.glob(".*"))                                  # no lock, no temporary file left
+
+
+def test_a_second_writer_is_refused_and_a_dead_ones_lock_is_taken_over(tmp_path):
+    out = tmp_path / "R"
+    out.mkdir()
+    (out / ".dumpflow.lock").write_text(f"{os.getpid()}\n")            # a live process holds it
+    code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK])
+    assert code == 2 and f"PID {os.getpid()}" in err and not (out / "summary.json").exists()
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (out / ".dumpflow.lock").write_text(f"{dead.pid}\n")              # killed with -9 long ago
+    code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK])
+    assert code == 0, err
+    assert not (out / ".dumpflow.lock").exists()
+
+
+def test_a_full_disk_fails_with_the_reason_in_the_summary_and_no_temporary_files(tmp_path):
+    out = tmp_path / "R"
+
+    def small_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)                   # EFBIG instead of a kill
+        resource.setrlimit(resource.RLIMIT_FSIZE, (60_000, 60_000))
+    r = subprocess.run([sys.executable, "-m", "dumpflow", "run", "settle-slab", "--out", str(out), *QUICK],
+                       capture_output=True, text=True, preexec_fn=small_disk, timeout=600)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "failed" and "File too large" in s["message"]
+    assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")] and not (out / ".dumpflow.lock").exists()
+
+
+def test_a_second_signal_stops_at_once_and_keeps_the_last_checkpoint(tmp_path):
+    out = tmp_path / "R"
+    args = ["dam-break-obstacle", "--no-progress", "--set", "time.end=2.0", "--set", "time.output_interval=0.05",
+            "--set", "output.checkpoint_interval=0.05"]
+    p = subprocess.Popen([sys.executable, "-m", "dumpflow", "run", *args, "--out", str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not (out / "checkpoint.npz").exists() and time.time() < deadline:
+        time.sleep(0.02)
+    p.send_signal(signal.SIGTERM)
+    time.sleep(0.01)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    if p.returncode == 0:
+        pytest.skip("the run ended before the signals landed")
+    assert p.returncode == 130 and "Traceback" not in err
+    s = json.loads((out / "summary.json").read_text())
+    ck = json.loads(bytes(__import__("numpy").load(out / "checkpoint.npz")["manifest"]).decode())
+    assert abs(ck["time_s"] / 0.05 - round(ck["time_s"] / 0.05)) < 1e-6    # an output time, not where it stopped
+    assert "checkpoint at t =" in err or "no checkpoint" in err
+    code, _, err = run_cli(["resume", str(out), "--no-progress", "--set", "time.end=" + str(round(ck["time_s"] + 0.1, 6))])
+    assert code == 0, err
+    s = json.loads((out / "summary.json").read_text())
+    assert abs(s["water_volume_rel_error"]) < 1e-6
+
+
+def test_the_name_cannot_choose_a_path_and_validate_ignores_the_current_folder(tmp_path):
+    for name in ("../../x", "/abs/dir", ""):
+        code, _, err = run_cli(["run", "settle-slab", "--no-progress", "--set", f"name='{name}'"], cwd=tmp_path)
+        assert code == 2 and "name" in err, err
+    assert not (tmp_path.parent.parent / "x").exists()
+    # a check.py planted in ./validation of the current folder is not run
+    planted = tmp_path / "validation" / "evil"
+    planted.mkdir(parents=True)
+    (tmp_path / "validation" / "common.py").write_text("")
+    (planted / "check.py").write_text(f"open({str(tmp_path / 'pwned')!r}, 'w').write('x')\n")
+    code, _, err = run_cli(["validate", "--cases", "evil"], cwd=tmp_path)
+    assert code == 2 and "unknown case" in err and not (tmp_path / "pwned").exists()
