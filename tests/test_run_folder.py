@@ -120,3 +120,48 @@ def test_the_name_cannot_choose_a_path_and_validate_ignores_the_current_folder(t
     (planted / "check.py").write_text(f"open({str(tmp_path / 'pwned')!r}, 'w').write('x')\n")
     code, _, err = run_cli(["validate", "--cases", "evil"], cwd=tmp_path)
     assert code == 2 and "unknown case" in err and not (tmp_path / "pwned").exists()
+
+
+def _intact(folder):
+    """Every file dumpflow wrote in ``folder`` reads back whole (temporary files aside)."""
+    import csv
+    import numpy as np
+    for p in folder.rglob("*"):
+        if not p.is_file() or p.name.startswith("."):
+            continue
+        if p.suffix == ".json":
+            json.loads(p.read_text())
+        elif p.suffix == ".npz":
+            with np.load(p, allow_pickle=False) as z:
+                for k in z.files:
+                    z[k]
+        elif p.suffix == ".csv":
+            rows = list(csv.reader(p.open()))
+            assert all(len(r) == len(rows[0]) for r in rows), p
+        elif p.suffix == ".h5":
+            import h5py
+            with h5py.File(p, "r") as h:
+                list(h.keys())
+
+
+def test_kill_9_at_random_moments_damages_no_file_and_resume_continues_or_says_why(tmp_path):
+    import numpy as np
+    rng = np.random.default_rng(13)
+    args = ["dam-break-obstacle", "--no-progress", "--set", "time.end=0.5", "--set", "time.output_interval=0.01",
+            "--set", "output.checkpoint_interval=0.02", "--set", "output.paraview_interval=0.02"]
+    for k, delay in enumerate(rng.uniform(1.0, 4.0, 3)):
+        out = tmp_path / f"R{k}"
+        p = subprocess.Popen([sys.executable, "-m", "dumpflow", "run", *args, "--out", str(out)],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        p.kill()
+        p.wait()
+        _intact(out)
+        code, _, err = run_cli(["resume", str(out), "--no-progress"])
+        assert "Traceback" not in err
+        if (out / "checkpoint.npz").exists():
+            assert code == 0, err
+            assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+        else:
+            assert code == 2 and ("no checkpoint.npz" in err or "no case.toml" in err), err
+        _intact(out)

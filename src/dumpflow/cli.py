@@ -114,6 +114,8 @@ def _cmd_check(args) -> int:
     from .output.files import _drop_none
     import tomli_w
     res = check(args.case, args.overrides)
+    from .case import load_case
+    _warn_unused(args.case, args.overrides, load_case(args.case, args.overrides))
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
@@ -138,8 +140,7 @@ def _cmd_check(args) -> int:
         print(f"2D slab               each particle stands for a slab {d['slab_depth_m']:.4g} m deep "
               f"(void fraction rule '{d['void_fraction_rule']}')")
     if "mobile_particles" not in d:
-        print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds ~150-250 MB)")
-        return 0
+            return _print_cost(d)
     print(f"mobile particles      {d['mobile_particles']}")
     print(f"fixed particles       {d['fixed_particles']}")
     print(f"DEM time step         {d['dem_dt_s']:.4g} s ({'auto' if d['dem_dt_auto'] else 'set by the case'})")
@@ -149,7 +150,30 @@ def _cmd_check(args) -> int:
     print(f"  damping ratios      normal {d['damping_ratio_normal']:.2f}, tangential {d['damping_ratio_tangential']:.2f}")
     print(f"DEM steps             {d['dem_steps']} ({d['particle_steps']:.3g} particle-steps)")
     print(f"neighbour cells       {d['neighbor_cells']} (skin {d['neighbor_skin_m']:.3g} m)")
-    print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds ~150-250 MB)")
+    return _print_cost(d)
+
+
+def _warn_unused(case_arg, overrides, case) -> None:
+    from .case.loading import apply_overrides, read_case_dict
+    from .case.unused import unused_keys
+    raw, _ = read_case_dict(case_arg)
+    for key in unused_keys(apply_overrides(raw, overrides), case):
+        print(f"[dumpflow] warning: {key} is not used", file=sys.stderr)
+
+
+def _print_cost(d) -> int:
+    """The cost lines of check; exit 2 (with the reason) when the case cannot fit the memory."""
+    from .diagnostics.estimates import refuse_if_too_big
+    have = d.get("available_memory_MB")
+    print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds "
+          f"~150-250 MB){f'; {have:,.0f} MB available' if have else ''}")
+    print(f"run time estimate     of the order of {d['run_time_estimate_s']:,.0f} s (rough: ~1 us per cell-step, "
+          f"~0.25 us per particle-step)")
+    try:
+        refuse_if_too_big(d)
+    except DumpflowError as e:
+        print(f"dumpflow: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
@@ -172,6 +196,10 @@ def _cmd_run(args) -> int:
             print(line)
         print(f"ensemble of {res['n_members']} in {out}/ (ensemble.json, seed-*/)")
         return 0
+    _warn_unused(args.case, args.overrides, case)
+    from .diagnostics.estimates import derived_numbers, refuse_if_too_big
+    cost = derived_numbers(case)
+    refuse_if_too_big(cost)
     model = build_model(case)
     if case.particles is not None:
         dem = getattr(model, "dem", model)
@@ -179,6 +207,8 @@ def _cmd_run(args) -> int:
     else:
         what = f"fluid grid {model.grid.describe()}"
     print(f"[dumpflow] {case.name}: {what}, t_end {case.time.end:g} s -> {out}", file=sys.stderr)
+    print(f"[dumpflow] estimate: ~{cost['memory_estimate_MB'] + 250:,.0f} MB of memory, run time of the order "
+          f"of {cost['run_time_estimate_s']:,.0f} s (rough; dumpflow check shows the numbers)", file=sys.stderr)
     late = sorted(t for t in set(case.output.snapshot_times) | set(case.output.contact_force_times)
                   if t > case.time.end)
     if late:

@@ -60,6 +60,8 @@ class DEMModel:
             raise DumpflowError(f"dem.dt = {dt:g} s is above the stable limit {lim:.4g} s "
                                 f"({self.time_step_limit.describe()}); use dem.dt <= {lim:.4g} or 'auto'")
         self.dt = float(dt)
+        # the largest DEM step a coupled model may use: the user's dem.dt when given, else the limit
+        self.dt_max = self.dt
         self.skin = float(skin if skin is not None else 0.2 * p.radius.max())
         self.v_max = float(v_max)
         self.tmask, self.rmask = motion_masks(self.dimension)
@@ -96,5 +98,6 @@ class DEMModel:
         if bad >= 0:
             raise SimulationDiverged(
                 f"the DEM diverged at t = {self.time:.6g} s (step {self.steps}): particle {bad} at "
-                f"{tuple(np.round(p.pos[bad], 5))} m has velocity {tuple(p.vel[bad])} m/s "
+                f"{tuple(round(float(v), 5) for v in p.pos[bad])} m has velocity "
+                f"{tuple(round(float(v), 4) for v in p.vel[bad])} m/s "
                 f"(limit {self.v_max} m/s); lower dem.dt (now {self.dt:.3g} s)")

@@ -87,6 +87,9 @@ def grid_faces(case) -> list[np.ndarray]:
             where = f"fluid.grid.cells[{d}]"
             f = np.linspace(lo[d], hi[d], n + 1)
         elif g.cell_size is not None:
+            if ext / g.cell_size > 100_000:
+                raise ValueError(f"fluid.grid.cell_size = {g.cell_size:g} m gives {ext / g.cell_size:.3g} cells along "
+                                 f"{a}; at most 100,000 per axis")
             n = int(round(ext / g.cell_size))
             where = f"fluid.grid.cell_size (gives {n} cells along {a})"
             f = np.linspace(lo[d], hi[d], max(n, 1) + 1)
@@ -108,7 +111,14 @@ def grid_faces(case) -> list[np.ndarray]:
         if n < 3:
             raise ValueError(f"{where}: at least 3 cells are needed along {a} (got {n})")
         faces.append(f)
+    total = int(np.prod([len(f) - 1 for f in faces]))
+    if total > MAX_FLUID_CELLS:
+        raise ValueError(f"fluid.grid: {total:,} cells; at most {MAX_FLUID_CELLS:,} fit the memory of a machine "
+                         f"like this one (~1 kB per cell): coarsen fluid.grid")
     return faces
+
+
+MAX_FLUID_CELLS = 20_000_000
 
 
 def build_grid(case):

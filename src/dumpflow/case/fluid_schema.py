@@ -35,7 +35,9 @@ class GridSpec(_Section):
     {length, cells} that add up to the domain).  In 2D the z axis is flat
     (one cell of unit depth, 1 m)."""
 
-    cells: tuple[int, int, int] | None = Field(None, description="cells along x, y, z [-] (z: 1 in 2D)")
+    cells: tuple[Annotated[int, Field(ge=1, le=100_000)], Annotated[int, Field(ge=1, le=100_000)],
+                 Annotated[int, Field(ge=1, le=100_000)]] | None = Field(None, description=(
+                     "cells along x, y, z [-] (z: 1 in 2D)"))
     cell_size: float | None = Field(None, gt=0, description="uniform cell size [m]; cells = extent / size, rounded")
     x: list[Block] | None = None
     y: list[Block] | None = None

@@ -31,12 +31,17 @@ def read_case_dict(case: str | Path | None) -> tuple[dict, str]:
         if path.suffix != ".toml" and not path.exists():
             raise DumpflowError(f"unknown case '{key}': not a built-in case ({', '.join(cases)}) "
                                 "and not a .toml file")
+        if path.is_dir():
+            raise DumpflowError(f"'{path}' is a folder, not a case file (give a .toml file or a built-in case)")
         if not path.is_file():
             raise DumpflowError(f"case file '{path}' does not exist")
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as e:
         raise DumpflowError(f"cannot read case file '{path}': {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise DumpflowError(f"case file '{path}' is not UTF-8 text (byte 0x{e.object[e.start]:02x} at position "
+                            f"{e.start}); save it as UTF-8") from None
     try:
         return tomllib.loads(text), str(path)
     except tomllib.TOMLDecodeError as e:

@@ -252,6 +252,8 @@ class Case(_Section):
         for g in self.all_gauges():
             if not faces[0][0] <= g.x <= faces[0][-1]:
                 raise ValueError(f"gauge {g.name}: x = {g.x} m is outside the domain of the fluid {lo[0]}..{hi[0]} m")
+            if g.z is not None and self.dimension == 3 and not faces[2][0] <= g.z <= faces[2][-1]:
+                raise ValueError(f"gauge {g.name}: z = {g.z} m is outside the fluid {lo[2]}..{hi[2]} m")
         if self.dimension == 2:
             if "open" in (f.sides["-z"], f.sides["+z"]):
                 raise ValueError("fluid.sides: a 2D case has no open z sides (its z axis is flat)")

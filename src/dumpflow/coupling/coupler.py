@@ -10,6 +10,7 @@ One coupled step, in order, as named phases:
     3. DEM sub-steps   n = ceil(dt / dt_DEM_max) steps of dt / n, drag implicit in each
                        (``particles.integrator``), pressure-gradient force held; each
                        bead adds up the drag impulse it received
+       (no longer than the user's dem.dt when the case sets one)
     4. void fraction   a^(n+1) from x^(n+1) (``void_fraction``) and the volume source
                        F (a^(n+1) - a^n) / dt, the change the projection must see over
                        this very step (not last step's)
@@ -206,8 +207,8 @@ class CoupledModel:
         dt = self.fluid.choose_dt(t_limit)
         name = self.fluid.dt_limited_by.replace(" (output time)", "")
         self.limit_steps[name] = self.limit_steps.get(name, 0) + 1
-        lim = self.dem.time_step_limit.dt_max
-        n = max(1, math.ceil(dt / lim * (1 - 1e-12)))
+        # DEM sub-steps of at most dem.dt (the user's, or the stable limit): a whole number per fluid step
+        n = max(1, math.ceil(dt / self.dem.dt_max * (1 - 1e-12)))
         self.dem.dt = dt / n
         self.dem.step(n)
         c2 = clock()

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -24,7 +25,48 @@ def derived_numbers(case) -> dict:
             out["slab_depth_m"] = rep.depth
             out["void_fraction_rule"] = rep.name
         out["memory_estimate_MB"] = out["fluid_memory_estimate_MB"] + out.get("dem_memory_estimate_MB", 0.0)
+    if case.fluid is not None and case.output.markers:
+        out["memory_estimate_MB"] += case.output.markers * 12 * 8 / 1e6
+    out["run_time_estimate_s"] = rough_run_time(out, case)
+    out["available_memory_MB"] = available_memory_MB()
     return out
+
+
+# rough costs measured on this machine kind (2 cores): ~1 us per fluid cell-step (0.5-0.8
+# measured with k-epsilon), ~0.25 us per particle-step of the DEM (4e6 particle-steps/s)
+US_PER_CELL_STEP, US_PER_PARTICLE_STEP = 1.0, 0.25
+
+
+def rough_run_time(d: dict, case) -> float:
+    """A rough run time [s] from the first step's limits (an order of magnitude, for a warning)."""
+    t = 0.0
+    if "fluid_cells" in d:
+        dt = min(d["fluid_dt_gravity_wave_s"], d["fluid_dt_at_free_fall_speed_s"], d["fluid_max_dt_s"])
+        t += d["fluid_cells"] * case.time.end / max(dt, 1e-12) * US_PER_CELL_STEP * 1e-6
+    if "particle_steps" in d:
+        t += (d["particle_steps"] + d["dem_steps"] * d["fixed_particles"]) * US_PER_PARTICLE_STEP * 1e-6
+    return float(t)
+
+
+def available_memory_MB() -> float | None:
+    """The memory the machine has available now [MB] (Linux MemAvailable), or None."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024 / 1e6
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def refuse_if_too_big(d: dict) -> None:
+    """A DumpflowError, before anything is allocated, for a case that cannot fit the memory."""
+    from ..errors import DumpflowError
+    need, have = d["memory_estimate_MB"] + 250.0, d.get("available_memory_MB")
+    if have is not None and need > have:
+        raise DumpflowError(f"the case needs ~{need:,.0f} MB of memory (arrays {d['memory_estimate_MB']:,.0f} MB + "
+                            f"~250 MB of runtime), the machine has {have:,.0f} MB available: coarsen fluid.grid, "
+                            f"lower particles.count or output.markers")
 
 
 def fluid_numbers(case) -> dict:
@@ -62,6 +104,10 @@ def dem_numbers(case) -> dict:
     d = case.dem
     lim = dem_time_step_limit(d.contact, mass, r, d.v_ref, d.safety, d.steps_per_contact)
     dt = lim.dt_max if d.dt == "auto" else float(d.dt)
+    if dt > lim.dt_max * (1 + 1e-12):           # the same answer as the run gives
+        from ..errors import DumpflowError
+        raise DumpflowError(f"dem.dt = {dt:g} s is above the stable limit {lim.dt_max:.4g} s ({lim.describe()}); "
+                            f"use dem.dt <= {lim.dt_max:.4g} or 'auto'")
     n_fixed = sum(len(line.positions()) for line in case.fixed_particles)
     skin = d.skin if d.skin is not None else 0.1 * p.diameter
     n = p.count + n_fixed

@@ -28,6 +28,11 @@ class FixedParticleLine(BaseModel):
     def _length(self):
         if self.start == self.end:
             raise ValueError("fixed particle line: start == end")
+        length = float(np.linalg.norm(np.subtract(self.end, self.start)))
+        n = length / (self.spacing or self.diameter)
+        if n > 1_000_000:
+            raise ValueError(f"fixed particle line: {length:.4g} m at spacing {self.spacing or self.diameter:g} m is "
+                             f"{n:.3g} particles; at most 1,000,000 per line (raise spacing)")
         return self
 
     def positions(self) -> np.ndarray:

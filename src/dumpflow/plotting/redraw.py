@@ -12,13 +12,37 @@ from ..errors import DumpflowError
 def load_snapshots(path: Path) -> list[dict]:
     if not path.exists():
         return []
-    data = np.load(path)
     snaps: dict[int, dict] = {}
-    for key in data.files:
-        i, name = key[1:].split("_", 1)
-        v = data[key]
-        snaps.setdefault(int(i), {})[name] = float(v) if v.ndim == 0 else v
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            for key in data.files:
+                i, name = key[1:].split("_", 1)
+                v = data[key]
+                snaps.setdefault(int(i), {})[name] = float(v) if v.ndim == 0 else v
+    except Exception as e:                      # truncated, damaged, not ours
+        raise DumpflowError(f"plot: '{path}' cannot be read ({type(e).__name__}: {e}); it is damaged or not a "
+                            f"dumpflow file") from None
     return [snaps[i] for i in sorted(snaps)]
+
+
+def _read_rows(path: Path):
+    """(header, rows) of timeseries.csv, with the line of a row that is not numbers named."""
+    with path.open(newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        if not header:
+            raise DumpflowError(f"plot: '{path}' is empty")
+        rows = []
+        for line, r in enumerate(reader, start=2):
+            if not r:
+                continue
+            try:
+                rows.append([float(v) for v in r])
+            except ValueError:
+                raise DumpflowError(f"plot: '{path}' line {line} is not a row of numbers: {','.join(r)[:80]!r}") from None
+            if len(r) != len(header):
+                raise DumpflowError(f"plot: '{path}' line {line} has {len(r)} values for {len(header)} columns")
+    return header, rows
 
 
 def redraw(folder: Path) -> list[Path]:
@@ -30,10 +54,7 @@ def redraw(folder: Path) -> list[Path]:
     if not (folder / "case.toml").exists() or not (folder / "timeseries.csv").exists():
         raise DumpflowError(f"plot: '{folder}' is not a dumpflow run (no case.toml and timeseries.csv)")
     case = load_case(str(folder / "case.toml"))
-    with (folder / "timeseries.csv").open() as f:
-        reader = csv.reader(f)
-        header = next(reader)
-        rows = [[float(v) for v in r] for r in reader if r]
+    header, rows = _read_rows(folder / "timeseries.csv")
     particles = None
     pf = folder / "particles_final.csv"
     if pf.exists():
