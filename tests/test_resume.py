@@ -141,5 +141,5 @@ def test_output_files_respect_the_umask(tmp_path):
     r = subprocess.run(f"umask 027 && {sys.executable} -m dumpflow run settle-slab --out {tmp_path / 'r'} "
                        f"--no-progress --set time.end=0.01", shell=True, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    for name in ("summary.json", "timeseries.csv", "case.toml", "checkpoint.npz"):
+    for name in ("summary.json", "timeseries.csv", "case.toml", "checkpoint.npz", "history.h5"):
         assert os.stat(tmp_path / "r" / name).st_mode & 0o777 == 0o640, name

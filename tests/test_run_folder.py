@@ -165,3 +165,26 @@ def test_kill_9_at_random_moments_damages_no_file_and_resume_continues_or_says_w
         else:
             assert code == 2 and ("no checkpoint.npz" in err or "no case.toml" in err), err
         _intact(out)
+        if code == 0:                               # the resumed run cleared what the killed one left
+            assert not list(out.glob(".*.tmp")) and not (out / ".dumpflow.lock").exists()
+
+
+def test_unusable_output_folders_and_unused_keys_get_one_message(tmp_path):
+    (tmp_path / "afile").write_text("x")
+    for out, words in ((tmp_path / "afile" / "sub", "cannot make the folder"), (tmp_path / ("x" * 300), "not a usable"),
+                       (tmp_path / "afile", "not a folder")):
+        code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK])
+        assert code == 2 and words in err and "Traceback" not in err, err
+    code, _, err = run_cli(["check", "sloshing", "--set", "dem.dt=1e-6"])
+    assert code == 0 and "warning: dem.dt (the case has no particles) is not used" in err
+    code, _, err = run_cli(["check", "hopper", "--set", 'gauges=[{name="A", x=0.3, z=0.05}]'])
+    assert code == 0 and "gauges.0.z (a 2D case has no z)" in err
+
+
+def test_cost_is_estimated_before_anything_is_allocated(tmp_path):
+    code, out, err = run_cli(["check", "settle-box", "--set", "particles.count=100000000"])
+    assert code == 2 and "MB of memory" in err and "particles.count" in err and "Traceback" not in err
+    code, out, err = run_cli(["check", "sloshing", "--set", "output.paraview_interval=0.0001"])
+    assert code == 0 and "GB on disk" in err and "output estimate" in out
+    code, _, err = run_cli(["run", "settle-slab", "--out", str(tmp_path / "r"), *QUICK])
+    assert code == 0 and "[dumpflow] estimate: ~" in err

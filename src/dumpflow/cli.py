@@ -161,6 +161,13 @@ def _warn_unused(case_arg, overrides, case) -> None:
         print(f"[dumpflow] warning: {key} is not used", file=sys.stderr)
 
 
+def _warn_output_size(d) -> None:
+    if d["output_estimate_MB"] > 2000:
+        print(f"[dumpflow] warning: the outputs asked for take ~{d['output_estimate_MB'] / 1000:,.1f} GB on disk; "
+              f"raise output.paraview_interval / animation_interval or time.output_interval to write less",
+              file=sys.stderr)
+
+
 def _print_cost(d) -> int:
     """The cost lines of check; exit 2 (with the reason) when the case cannot fit the memory."""
     from .diagnostics.estimates import refuse_if_too_big
@@ -169,6 +176,8 @@ def _print_cost(d) -> int:
           f"~150-250 MB){f'; {have:,.0f} MB available' if have else ''}")
     print(f"run time estimate     of the order of {d['run_time_estimate_s']:,.0f} s (rough: ~1 us per cell-step, "
           f"~0.25 us per particle-step)")
+    print(f"output estimate       ~{d['output_estimate_MB']:,.0f} MB on disk")
+    _warn_output_size(d)
     try:
         refuse_if_too_big(d)
     except DumpflowError as e:
@@ -182,8 +191,11 @@ def _cmd_run(args) -> int:
     from .simulation import Interrupted, Simulation
     case = load_case(args.case, args.overrides)
     out = Path(args.out) if args.out else Path("runs") / case.name
-    if out.exists() and not out.is_dir():
-        raise DumpflowError(f"--out {out}: exists and is not a folder")
+    try:
+        if out.exists() and not out.is_dir():
+            raise DumpflowError(f"--out {out}: exists and is not a folder")
+    except OSError as e:                            # a name too long, a path through a file, ...
+        raise DumpflowError(f"--out {str(out)[:80]}: not a usable folder ({e.strerror})") from None
     from .output.run_folder import holds_a_run
     if args.seeds is None and not args.force and out.is_dir() and holds_a_run(out):
         raise DumpflowError(f"--out {out} holds a run already (summary.json / case.toml): nothing was changed; "
@@ -207,8 +219,10 @@ def _cmd_run(args) -> int:
     else:
         what = f"fluid grid {model.grid.describe()}"
     print(f"[dumpflow] {case.name}: {what}, t_end {case.time.end:g} s -> {out}", file=sys.stderr)
-    print(f"[dumpflow] estimate: ~{cost['memory_estimate_MB'] + 250:,.0f} MB of memory, run time of the order "
-          f"of {cost['run_time_estimate_s']:,.0f} s (rough; dumpflow check shows the numbers)", file=sys.stderr)
+    print(f"[dumpflow] estimate: ~{cost['memory_estimate_MB'] + 250:,.0f} MB of memory, ~{cost['output_estimate_MB']:,.0f} "
+          f"MB of outputs, run time of the order of {cost['run_time_estimate_s']:,.0f} s (rough; dumpflow check shows "
+          f"the numbers)", file=sys.stderr)
+    _warn_output_size(cost)
     late = sorted(t for t in set(case.output.snapshot_times) | set(case.output.contact_force_times)
                   if t > case.time.end)
     if late:

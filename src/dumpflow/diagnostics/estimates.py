@@ -28,6 +28,7 @@ def derived_numbers(case) -> dict:
     if case.fluid is not None and case.output.markers:
         out["memory_estimate_MB"] += case.output.markers * 12 * 8 / 1e6
     out["run_time_estimate_s"] = rough_run_time(out, case)
+    out["output_estimate_MB"] = output_size_MB(out, case)
     out["available_memory_MB"] = available_memory_MB()
     return out
 
@@ -46,6 +47,23 @@ def rough_run_time(d: dict, case) -> float:
     if "particle_steps" in d:
         t += (d["particle_steps"] + d["dem_steps"] * d["fixed_particles"]) * US_PER_PARTICLE_STEP * 1e-6
     return float(t)
+
+
+def output_size_MB(d: dict, case) -> float:
+    """The disk the outputs asked for will take [MB], roughly: time series, ParaView frames,
+    snapshots, animation frames and the checkpoint."""
+    o, t = case.output, case.time
+    cells = d.get("fluid_cells", 0)
+    parts = d.get("mobile_particles", 0) + d.get("fixed_particles", 0)
+    markers = o.markers if case.fluid is not None else 0
+    pv = o.paraview_interval if o.paraview_interval is not None else 10 * t.output_interval
+    n_pv = t.end / pv if pv else 0
+    size = t.end / t.output_interval * 25 * 20                       # ~25 columns of ~20 characters
+    size += n_pv * (cells * 10 * 8 + parts * 16 * 8 + markers * 3 * 8)
+    size += len(o.snapshot_times) * (cells * 5 * 8 + parts * 11 * 8 + markers * 2 * 8)
+    size += (t.end / o.animation_interval if o.animation_interval else 0) * (cells * 4 + parts * 2 * 8)
+    size += d.get("memory_estimate_MB", 0.0) * 1e6                  # the checkpoint, about the state
+    return float(size / 1e6)
 
 
 def available_memory_MB() -> float | None:

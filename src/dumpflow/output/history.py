@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .files import _UMASK
+
 # column-name suffix -> UDUNITS unit (longest suffix first)
 _UNITS = [("_m3_s", "m3 s-1"), ("_m_s", "m s-1"), ("_m3", "m3"), ("_J", "J"), ("_N", "N"), ("_Pa", "Pa"),
           ("_s", "s"), ("_m", "m"), ("_rel", "1")]
@@ -33,6 +35,7 @@ def write_history(path, header, rows, summary: dict, case_toml: str) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.fchmod(fd, 0o666 & ~_UMASK)                 # as the user's umask says, not mkstemp's 0600
     os.close(fd)
     data = np.asarray(rows, float).reshape(-1, len(header))
     try:

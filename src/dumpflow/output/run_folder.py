@@ -5,7 +5,7 @@
   new run's files are never mixed with the old ones), or it is resumed.
 * ``.dumpflow.lock`` holds the writer's PID for the whole run: a second ``dumpflow run``
   or ``resume`` into the same folder is refused with that PID; a lock whose process is
-  gone (killed with -9) is taken over.
+  gone (killed with -9) is taken over, and the temporary files it left are removed.
 """
 from __future__ import annotations
 
@@ -54,6 +54,9 @@ class RunFolder:
         if not os.access(out, os.W_OK | os.X_OK):
             raise DumpflowError(f"--out {out}: the folder is not writable")
         self._lock()
+        # holding the lock, any temporary file here is a dead writer's (killed with -9 mid-write)
+        for stale in list(out.glob(".*.tmp")) + list(out.glob("paraview/.*")):
+            stale.unlink(missing_ok=True)
         try:
             if not self.resume and holds_a_run(out):
                 if not self.force:
