@@ -24,6 +24,8 @@ def read_case_dict(case: str | Path | None) -> tuple[dict, str]:
     if case is None:
         case = DEFAULT_CASE
     key = str(case)
+    if not key.strip():
+        raise DumpflowError(f"the case is empty: give a built-in case ({', '.join(cases)}) or a .toml file")
     if key in cases:
         path = cases[key]
     else:
