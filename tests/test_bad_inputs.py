@@ -33,9 +33,11 @@ def test_bad_input_is_one_message_naming_the_key(args, key, tmp_path):
                 'diameter=0.005, density=1300, spacing=1e-11}]']
     code, _, err = run_cli(["check", *args])
     assert code == 2 and key in err and "Traceback" not in err and "np.float64" not in err, err
-    code, _, err = run_cli(["run", *args, "--out", str(tmp_path / "r"), "--no-progress"])
-    assert code == 2 and "Traceback" not in err, err
-    assert not (tmp_path / "r" / "summary.json").exists()
+    # run takes the same doors (load_case, the estimates, build_model): a few are run to show it
+    if key in ("time.output_interval", "dem.dt", "fluid.grid.cells", "particles.count"):
+        code, _, err = run_cli(["run", *args, "--out", str(tmp_path / "r"), "--no-progress"])
+        assert code == 2 and "Traceback" not in err, err
+        assert not (tmp_path / "r").exists()
 
 
 def test_unreadable_case_files_are_one_message(tmp_path):

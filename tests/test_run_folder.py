@@ -188,3 +188,31 @@ def test_cost_is_estimated_before_anything_is_allocated(tmp_path):
     assert code == 0 and "GB on disk" in err and "output estimate" in out
     code, _, err = run_cli(["run", "settle-slab", "--out", str(tmp_path / "r"), *QUICK])
     assert code == 0 and "[dumpflow] estimate: ~" in err
+
+
+def test_plot_of_a_damaged_run_is_one_message(finished, tmp_path):
+    import shutil
+    bad = tmp_path / "bad"
+    shutil.copytree(finished, bad)
+    with (bad / "timeseries.csv").open("a") as f:
+        f.write("1,2,garbage\n")
+    code, _, err = run_cli(["plot", str(bad)])
+    assert code == 2 and "line" in err and "not a row of numbers" in err and "Traceback" not in err
+    shutil.copy(finished / "timeseries.csv", bad / "timeseries.csv")
+    (bad / "snapshots.npz").write_bytes(b"PK\x03\x04 damaged")
+    code, _, err = run_cli(["plot", str(bad)])
+    assert code == 2 and "snapshots.npz" in err and "Traceback" not in err
+
+
+def test_a_full_disk_during_paraview_frames_leaves_no_half_frame(tmp_path):
+    out = tmp_path / "R"
+
+    def small_disk():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (30_000, 30_000))
+    r = subprocess.run([sys.executable, "-m", "dumpflow", "run", "dam-break-obstacle", "--out", str(out), *QUICK,
+                        "--set", "output.paraview_interval=0.01"],
+                       capture_output=True, text=True, preexec_fn=small_disk, timeout=600)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert json.loads((out / "summary.json").read_text())["status"] == "failed"
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]

@@ -28,8 +28,12 @@ def _atomic_evtk(writer, target: Path, ext: str, *args, **kw) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=f".{target.stem}.", dir=target.parent)
     os.close(fd)
     os.unlink(tmp)
-    written = writer(tmp, *args, **kw)          # pyevtk appends the extension
-    os.replace(written, target)
+    try:
+        written = writer(tmp, *args, **kw)      # pyevtk appends the extension
+        os.replace(written, target)
+    except BaseException:                       # a full disk: no half-written frame left behind
+        Path(tmp + ext).unlink(missing_ok=True)
+        raise
     return target
 
 
