@@ -47,7 +47,7 @@ def timed(cmd, env=None, cwd=None):
 
 
 def run_dumpflow(out, extra=()):
-    cmd = [sys.executable, "-m", "dumpflow", "run", "dam-break-obstacle", "--out", str(out), "--no-progress",
+    cmd = [sys.executable, "-m", "dumpflow", "run", "dam-break-obstacle", "--out", str(out), "--no-progress", "--force",
            *sum((["--set", e] for e in extra), [])]
     code, log, wall, rss = timed(cmd, env=dict(os.environ, OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1"))
     if code != 0:

@@ -28,7 +28,7 @@ def main():
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="bench_hopper_"))
-    base = [sys.executable, "-m", "dumpflow", "run", args.case, "--no-progress"]
+    base = [sys.executable, "-m", "dumpflow", "run", args.case, "--no-progress", "--force"]
     subprocess.run(base + ["--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05"],
                    check=True, capture_output=True)
     extra = sum((["--set", o] for o in args.overrides), [])

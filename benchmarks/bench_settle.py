@@ -40,7 +40,7 @@ def peak_rss_mb(cmd, env=None):
 
 
 def run_dumpflow(case, end, out):
-    cmd = [sys.executable, "-m", "dumpflow", "run", case, "--out", str(out), "--no-progress",
+    cmd = [sys.executable, "-m", "dumpflow", "run", case, "--out", str(out), "--no-progress", "--force",
            "--set", f"time.end={end}", "--set", f"time.output_interval={end / 10}"]
     code, log, rss = peak_rss_mb(cmd)
     if code != 0:
