@@ -82,7 +82,8 @@ def test_a_full_disk_fails_with_the_reason_in_the_summary_and_no_temporary_files
     assert not [p for p in out.rglob("*") if p.name.endswith(".tmp")] and not (out / ".dumpflow.lock").exists()
 
 
-def test_a_second_signal_stops_at_once_and_keeps_the_last_checkpoint(tmp_path):
+@pytest.mark.parametrize("gap", [0.01, 0.15])
+def test_a_second_signal_stops_at_once_and_keeps_the_last_checkpoint(tmp_path, gap):
     out = tmp_path / "R"
     args = ["dam-break-obstacle", "--no-progress", "--set", "time.end=2.0", "--set", "time.output_interval=0.05",
             "--set", "output.checkpoint_interval=0.05"]
@@ -92,7 +93,7 @@ def test_a_second_signal_stops_at_once_and_keeps_the_last_checkpoint(tmp_path):
     while not (out / "checkpoint.npz").exists() and time.time() < deadline:
         time.sleep(0.02)
     p.send_signal(signal.SIGTERM)
-    time.sleep(0.01)
+    time.sleep(gap)
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=120)
     if p.returncode == 0:

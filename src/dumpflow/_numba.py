@@ -56,3 +56,39 @@ def law_dispatcher(name: str, nargs: int, table: dict):
     exec(f"def typer({arg_names}):\n    return select({arg_names})", ns3)
     overload(stub)(ns3["typer"])
     return stub
+
+
+# -- threads by the work, not by the machine ------------------------------------------------
+# Measured (2D hopper, 700 beads, markers off, run time): 2 threads 7.1 s quiet but 26.4 s beside
+# one CPU-bound process (OpenMP threads that spin and wait on each other); 1 thread 9.1 s quiet and
+# 8.6 s loaded.  OMP_WAIT_POLICY=PASSIVE: 12.9 s quiet, 8.6 s loaded; GOMP_SPINCOUNT=1000: 11.4 s
+# loaded.  So by default a loop gets one thread per 20,000 items (a few hundred beads: one thread,
+# robust on a shared machine and for several runs at once); --threads N asks for N, whatever the work
+# (a quiet machine: the 2D hopper 22 % faster with 2).
+MIN_ITEMS_PER_THREAD = 20_000
+_requested: int | None = None
+
+
+def request_threads(n: int | None) -> None:
+    """The thread count every parallel loop uses (``--threads``, capped by NUMBA_NUM_THREADS);
+    None: by the work (``threads_for``)."""
+    global _requested
+    if n is not None and n < 1:
+        from .errors import DumpflowError
+        raise DumpflowError(f"--threads {n}: give at least 1")
+    _requested = n
+
+
+def threads_for(items: int) -> int:
+    """Threads for a parallel loop over ``items``: the user's count if given, else one per
+    MIN_ITEMS_PER_THREAD; never more than NUMBA_NUM_THREADS."""
+    top = numba.config.NUMBA_NUM_THREADS
+    if _requested is not None:
+        return max(1, min(top, _requested))
+    return max(1, min(top, items // MIN_ITEMS_PER_THREAD))
+
+
+def use_threads_for(items: int) -> None:
+    n = threads_for(items)
+    if numba.get_num_threads() != n:
+        numba.set_num_threads(n)

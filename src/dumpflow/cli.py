@@ -25,6 +25,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a case key, e.g. --set time.end=0.5 (repeatable; values are TOML)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar or log lines")
+    r.add_argument("--threads", type=int, default=None, metavar="N", help=(
+        "N threads in every parallel loop (at most NUMBA_NUM_THREADS); default: by the work, one per 20,000 "
+        "particles or markers (the 2D hopper: one; robust when the machine is shared)"))
     r.add_argument("--force", action="store_true", help=(
         "replace the run already in --out (without it a folder holding a run is refused, nothing changed)"))
     r.add_argument("--seeds", type=int, default=None, metavar="N", help=(
@@ -47,6 +50,9 @@ def _parser() -> argparse.ArgumentParser:
     rs.add_argument("dir", help="the run's output folder")
     rs.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     rs.add_argument("--no-progress", action="store_true")
+    rs.add_argument("--threads", type=int, default=None, metavar="N", help=(
+        "N threads in every parallel loop (at most NUMBA_NUM_THREADS); default: by the work, one per 20,000 "
+        "particles or markers (the 2D hopper: one; robust when the machine is shared)"))
 
     pl = sub.add_parser("plot", help="redraw every figure of a run from its outputs",
                         description="Redraw the figures of a finished (or interrupted) run into DIR/figures/ "
@@ -256,6 +262,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         args = ap.parse_args(["run"] + (argv or []))
     try:
+        if getattr(args, "threads", None) is not None:
+            from ._numba import request_threads
+            request_threads(args.threads)
         if args.command == "cases":
             return _cmd_cases()
         if args.command == "check":

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._numba import use_threads_for
 from .errors import DumpflowError, SimulationDiverged
 from .particles.contact_laws import LinearSpringDashpot
 from .particles.neighbors import CellGrid, empty_neighbor_list
@@ -85,6 +86,7 @@ class DEMModel:
 
     def step(self, nsteps: int) -> None:
         p = self.particles
+        use_threads_for(len(p))
         nl, done, rebuilds, _, bad = advance(
             int(nsteps), p.arrays(), self.neighbors, self.wall_arrays, self.wall_hist,
             self.contact.params(), self.rolling.params(),

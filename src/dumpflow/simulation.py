@@ -39,6 +39,7 @@ class Simulation:
         self.force = bool(force)          # replace a run already in ``out`` (else refused)
         self.checkpoint_time: float | None = None   # the time of the last checkpoint written [s]
         self._hard_stop = False
+        self._finishing = False           # writing the final files: a signal no longer interrupts
         self.model = model
         self.out = Path(out) if out is not None else None
         self.progress = progress
@@ -214,16 +215,21 @@ class Simulation:
             self.status, self.message = "failed", f"{type(e).__name__}: {e}"
             raise DumpflowError(f"the run failed at t = {m.time:.6g} s: {self.message}") from None
         finally:
-            for sig, h in old.items():
-                signal.signal(sig, h)
             self.wall_time = _time.perf_counter() - start
-            if self.out is not None:
-                self._write_final()
+            try:
+                if self.out is not None:
+                    self._write_final()
+            finally:
+                # only now: a second signal while the final files are written must reach our
+                # handler (stop at once, keep the last checkpoint), not kill the process
+                for sig, h in old.items():
+                    signal.signal(sig, h)
         return self.summary()
 
     def _write_final(self) -> None:
         """The outputs at the end, however the run ended; a checkpoint only at a consistent state
         (the end, or the output time a first signal stopped at), never after a hard stop."""
+        self._finishing = True
         try:
             if self.status in ("completed", "interrupted") and getattr(self, "_main_started", False) \
                     and not self._hard_stop:
@@ -242,8 +248,12 @@ class Simulation:
     def _on_signal(self, signum, frame):
         """First signal: stop at the next output time (a consistent state to checkpoint);
         a second one stops at once."""
-        if self._stop is not None:
+        if self._stop is not None or self._finishing:
             self._hard_stop = True
+            if self._finishing:    # the final files: let them finish, keep the checkpoint
+                print("[dumpflow] finishing the outputs; the last checkpoint is kept as it was", file=sys.stderr,
+                      flush=True)
+                return
             raise KeyboardInterrupt
         self._stop = signum
         print(f"[dumpflow] signal {signum}: stopping at the next output time (again to stop now)",

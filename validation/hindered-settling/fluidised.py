@@ -23,7 +23,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import brentq
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "packed-bed"))
 from bed import D, MU, RHO, pressure_gradient  # noqa: E402
@@ -34,18 +33,34 @@ RHO_P, G = 2500.0, 9.81
 VP = math.pi * D ** 3 / 6
 
 
+def root(f, lo: float, hi: float) -> float:
+    """The root of f in [lo, hi] by bisection to round-off (f(lo), f(hi) of opposite signs);
+    numpy and the standard library only, as the package's own dependencies."""
+    flo = f(lo)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        fm = f(mid)
+        if (fm > 0) == (flo > 0):
+            lo, flo = mid, fm
+        else:
+            hi = mid
+        if hi - lo <= 1e-15 * max(1.0, abs(hi)):
+            break
+    return 0.5 * (lo + hi)
+
+
 def terminal_velocity(drag) -> float:
     """The law's single-bead terminal speed in still water [m/s]."""
     law = drag.params()
     w = VP * (RHO_P - RHO) * G
-    return brentq(lambda u: coefficient(law, 1.0 - 1e-9, D, VP, u, MU, RHO) * u - w, 1e-4, 5.0)
+    return root(lambda u: coefficient(law, 1.0 - 1e-9, D, VP, u, MU, RHO) * u - w, 1e-4, 5.0)
 
 
 def closure_speed(drag, void_fraction: float) -> float:
     """The fluidisation (= hindered settling) velocity the law itself predicts [m/s]."""
     law = drag.params()
     w = void_fraction * VP * (RHO_P - RHO) * G
-    u_r = brentq(lambda u: coefficient(law, void_fraction, D, VP, u, MU, RHO) * u - w, 1e-6, 5.0)
+    u_r = root(lambda u: coefficient(law, void_fraction, D, VP, u, MU, RHO) * u - w, 1e-6, 5.0)
     return void_fraction * u_r
 
 

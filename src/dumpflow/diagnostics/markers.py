@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._numba import njit, njit_parallel, prange
+from .._numba import njit, njit_parallel, prange, use_threads_for
 from ..coupling.interpolation import point_weights
 
 
@@ -64,4 +64,5 @@ class Markers:
                       np.array(gr.g), gr.flat_z)
 
     def advect(self, fluid, dt):
+        use_threads_for(len(self.pos))
         advect_markers(self.pos, dt, *fluid.state.vel, *self._args)
