@@ -5,7 +5,7 @@ Python API (the same constructors as the case files)::
     import dumpflow
     summary = dumpflow.run("settle-slab", out="runs/slab", overrides=["time.end=0.2"])
 """
-__version__ = "0.1.0"
+from ._version import __version__  # noqa: E402
 
 from .api import check, run  # noqa: E402
 

@@ -23,6 +23,6 @@ def run(case: str | Path | Case | None = None, out: str | Path | None = None,
 
 def check(case: str | Path | Case | None = None, overrides: list[str] | None = None) -> dict:
     """The resolved case and the derived numbers, without running it."""
-    from .diagnostics.estimates import derived_numbers
+    from .case.estimates import derived_numbers
     c = case if isinstance(case, Case) else load_case(case, overrides)
     return {"case": c.model_dump(mode="json"), "derived": derived_numbers(c)}

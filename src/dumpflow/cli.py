@@ -176,7 +176,7 @@ def _warn_output_size(d) -> None:
 
 def _print_cost(d) -> int:
     """The cost lines of check; exit 2 (with the reason) when the case cannot fit the memory."""
-    from .diagnostics.estimates import refuse_if_too_big
+    from .case.estimates import refuse_if_too_big
     have = d.get("available_memory_MB")
     print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds "
           f"~150-250 MB){f'; {have:,.0f} MB available' if have else ''}")
@@ -215,7 +215,7 @@ def _cmd_run(args) -> int:
         print(f"ensemble of {res['n_members']} in {out}/ (ensemble.json, seed-*/)")
         return 0
     _warn_unused(args.case, args.overrides, case)
-    from .diagnostics.estimates import derived_numbers, refuse_if_too_big
+    from .case.estimates import derived_numbers, refuse_if_too_big
     cost = derived_numbers(case)
     refuse_if_too_big(cost)
     model = build_model(case)

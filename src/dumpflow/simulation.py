@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 from .diagnostics.bed import bed_height, solid_fraction
 from .diagnostics.contacts import contact_stats
 from .diagnostics.deposit import deposit_metrics

@@ -18,6 +18,7 @@ from ..particles.insertion import RandomFill
 from ..particles.tangential import ConstantRollingTorque, NoRollingResistance
 from ..particles.walls import Wall, check_box_order
 from .fluid_schema import CouplingSpec, DamBreak, FluidSpec, Gauge
+from .geometry import grid_faces
 
 Vec3 = tuple[float, float, float]
 
@@ -247,7 +248,6 @@ class Case(_Section):
                 if not (lo[d] - 1e-12 <= ob.lower[d] < ob.upper[d] <= hi[d] + 1e-12):
                     raise ValueError(f"fluid.obstacles.{i}: {a} range {ob.lower[d]}..{ob.upper[d]} m must be "
                                      f"increasing and inside the domain {lo[d]}..{hi[d]} m")
-        from .build import grid_faces
         faces = grid_faces(self)           # raises ValueError with the parameter named
         for g in self.all_gauges():
             if not faces[0][0] <= g.x <= faces[0][-1]:

@@ -89,7 +89,7 @@ def refuse_if_too_big(d: dict) -> None:
 
 def fluid_numbers(case) -> dict:
     """Grid, water and the first step's limits, without running."""
-    from ..case.build import build_grid
+    from .build import build_grid
     from ..fluid.initial import initial_water_fraction
     grid = build_grid(case)
     F = initial_water_fraction(case.fluid.water, grid)
