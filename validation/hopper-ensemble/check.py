@@ -57,7 +57,6 @@ def main(seeds: int = 5) -> int:
         if res is None or res["n_members"] != seeds:          # a finished ensemble is not run again
             res = run_ensemble("hopper", QUIET + ov, seeds, folder, force=True)
         stats[name] = {k: res["statistics"][k] for k in KEYS}
-        stats[name]["wall_time_s"] = None
         line = ", ".join(f"{k.split('.')[1]} {stats[name][k]['mean']:.4f} +- {stats[name][k]['std']:.4f} m" for k in KEYS)
         r.note(f"{name} ({' '.join(ov) or 'the case as shipped'}; N = {seeds}): {line}")
         for k in KEYS:

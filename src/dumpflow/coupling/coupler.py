@@ -164,13 +164,12 @@ class CoupledModel:
             if gr.active[d]:
                 pressure_gradient(f.problem.p, d, gr.pdist[d], gr.open_face[d], self._g, self._n, self.grad_p[d])
         fl = f.fluids
-        rate_p, rate_f = fluid_at_particles(
-            self._law, p.pos, p.vel, p.volume, p.mass, p.radius, p.mobile, p.active, s.vel, self.grad_p,
+        rate_f = fluid_at_particles(
+            self._law, p.pos, p.vel, p.volume, p.radius, p.active, s.vel, self.grad_p,
             tuple(gr.open_face), s.F, s.alpha, self.cic, self.cell_volume, fl.water_density, fl.water_viscosity,
             self.dem.tmask, p.drag_k, p.drag_vel, p.external_force)
         self.pos_exchange[...] = p.pos
         p.drag_impulse[...] = 0.0
-        self.max_drag_rate = rate_p
         # the step's stability margins: a bead crosses at most half a cell per fluid step
         # (the void fraction it leaves behind is what the pressure sees); the explicit
         # reaction relaxes no cell's water past its beads

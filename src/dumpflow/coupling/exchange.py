@@ -31,15 +31,14 @@ from .drag import drag_coefficient
 from .interpolation import face_stencil, inside, point_weights
 
 @njit
-def fluid_at_particles(law, pos, vel, volume_p, mass, radius, mobile, active, vels, grads, opens, F, alpha, cic,
+def fluid_at_particles(law, pos, vel, volume_p, radius, active, vels, grads, opens, F, alpha, cic,
                        cell_volume, rho_w, mu_w, tmask, drag_k, drag_vel, pressure_force):
     """The fluid seen by every particle: ``drag_k`` = F_p K [kg/s], ``drag_vel`` = u_f [m/s] and
     ``pressure_force`` = -F_p V_p grad P [N] (all 0 for a particle outside the water).  Returns
-    (the largest drag relaxation rate of a particle K_p / m_p [1/s], and of the water of a cell
-    towards all of its beads, sum K_p w / (rho_w a V) [1/s])."""
+    the largest drag relaxation rate of the water of a cell towards all of its beads,
+    sum K_p w / (rho_w a V) [1/s] (a bead's own, K_p / m_p, needs no limit: its drag is implicit)."""
     gx, gy, gz = cic.g
     flat = cic.flat
-    rate_p = 0.0
     ksum = np.zeros(alpha.shape)
     idx = np.zeros((8, 3), np.int64)
     w = np.zeros(8)
@@ -82,8 +81,6 @@ def fluid_at_particles(law, pos, vel, volume_p, mass, radius, mobile, active, ve
         rel = math.sqrt(rel)
         K = Fp * drag_coefficient(law, ap, 2.0 * radius[p], volume_p[p], rel, mu_w, rho_w)
         drag_k[p] = K
-        if mobile[p]:
-            rate_p = max(rate_p, K / mass[p])
         for a, wa in ((i0, 1.0 - wx), (i1, wx)):
             for b, wb in ((j0, 1.0 - wy), (j1, wy)):
                 for c, wc in ((k0, 1.0 - wz), (k1, wz)):
@@ -95,7 +92,7 @@ def fluid_at_particles(law, pos, vel, volume_p, mass, radius, mobile, active, ve
                 if ksum[i, j, k] > 0.0:
                     a = max(alpha[i + gx, j + gy, k + gz], 1e-3)
                     rate_f = max(rate_f, ksum[i, j, k] / (rho_w * a * cell_volume[i, j, k]))
-    return rate_p, rate_f
+    return rate_f
 
 
 @njit
