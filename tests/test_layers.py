@@ -17,6 +17,7 @@ LAYERS = [
     ["plotting"],
     ["simulation"],
     ["ensemble", "validate"],
+    ["sweeps"],
     ["api", "cli", "__main__", ""],
 ]
 LAYER = {name: i for i, names in enumerate(LAYERS) for name in names}

@@ -26,3 +26,18 @@ def check(case: str | Path | Case | None = None, overrides: list[str] | None = N
     from .case.estimates import derived_numbers
     c = case if isinstance(case, Case) else load_case(case, overrides)
     return {"case": c.model_dump(mode="json"), "derived": derived_numbers(c)}
+
+
+def sweep(case: str | Path | None = None, vary: dict | None = None, seeds: int | None = None,
+          out: str | Path | None = None, combine: str = "product", overrides: list[str] | None = None,
+          scheduler: str | None = None, workers: int | None = None, force: bool = False,
+          plot: list[str] | None = None, progress: bool = False):
+    """Run a sweep on Dask and return its results as an xarray Dataset (``DIR/results.nc``).
+
+    ``vary`` maps dotted case keys to lists of values, e.g. ``{"fluid.water.0.level": [0.13, 0.17]}``;
+    ``seeds`` repeats every combination over N insertion seeds; ``combine`` is ``"product"`` or
+    ``"zip"``; ``scheduler`` a running Dask scheduler (default: a LocalCluster on this machine).
+    Members that finished before in ``out`` are not run again.  See ``dumpflow.sweeps``.
+    """
+    from .sweeps import sweep as _sweep
+    return _sweep(case, vary, seeds, out, combine, overrides, scheduler, workers, force, plot, progress)

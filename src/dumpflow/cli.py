@@ -1,4 +1,4 @@
-"""The ``dumpflow`` command: run | check | cases | resume | plot | validate.
+"""The ``dumpflow`` command: run | sweep | check | cases | resume | plot | validate.
 
 Every user mistake ends in one message on stderr and exit status 2; a run
 that diverges exits 3, an interrupted run 130 (outputs written up to then).
@@ -34,6 +34,38 @@ def _parser() -> argparse.ArgumentParser:
         "run an ensemble of N members (particles.insertion.seed = the case's seed, +1, ...) into OUT/seed-S/ "
         "and write OUT/ensemble.json: mean, standard deviation, min, max of every summary number"))
 
+    sw = sub.add_parser("sweep", help="run a case over several values and seeds on Dask, one table of results",
+                        description="Run a case for every combination of --vary values (and --seeds seeds) as "
+                                    "ordinary run folders OUT/<member>/ on a dask.distributed cluster (a local one by "
+                                    "default, or --scheduler), and write members.csv, results.csv/.nc, "
+                                    "statistics.csv/.nc (over seeds) and figures/. Members that finished before are "
+                                    "not run again: the same command continues an interrupted sweep.")
+    sw.add_argument("case", nargs="?", default=None, help=(
+        "built-in case name, a case .toml, or a sweep file (.toml with 'case' and [vary]; see README)"))
+    sw.add_argument("--vary", action="append", default=[], metavar="KEY=V1,V2,...", help=(
+        "a case key and its values (TOML, comma-separated), e.g. --vary fluid.water.0.level=0.13,0.17,0.21 "
+        "(repeatable)"))
+    sw.add_argument("--seeds", type=int, default=None, metavar="N", help=(
+        "N members per combination: particles.insertion.seed = the case's seed, +1, ..."))
+    sw.add_argument("--combine", choices=["product", "zip"], default=None, help=(
+        "product (default): every combination of the values; zip: the i-th value of every key together"))
+    sw.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a case key in every member (repeatable)")
+    sw.add_argument("--out", default=None, help="sweep folder (default: runs/sweep-CASE)")
+    sw.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help=(
+        "a running Dask scheduler (dask scheduler / dask worker on your machines; the sweep folder must be on a "
+        "file system they share); default: a LocalCluster of one single-threaded worker per core"))
+    sw.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="S", help=(
+        "seconds to wait for --scheduler to answer (default 10)"))
+    sw.add_argument("--workers", type=int, default=None, metavar="N", help=(
+        "local cluster: N worker processes (default: one per core, at most one per member)"))
+    sw.add_argument("--plot", default=None, metavar="KEY[,KEY]", help=(
+        "summary numbers to draw against each varied key (default: the first two of deposit.span90_m, "
+        "deposit.width_m, deposit.height_m, bed_height_m, ... that the members have)"))
+    sw.add_argument("--force", action="store_true", help=(
+        "run every member again (a folder holding another sweep is otherwise refused, nothing run)"))
+    sw.add_argument("--no-progress", action="store_true", help="no progress lines")
+
     c = sub.add_parser("check", help="print the resolved case and derived numbers",
                        description="Validate a case and print it with every default filled in, plus the "
                                    "derived numbers: DEM time step and what limits it, counts, memory.")
@@ -67,6 +99,50 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--checks", default=None, metavar="DIR", help=(
         "run the checks in DIR/<case>/check.py (default: the ones shipped with this dumpflow's source)"))
     return ap
+
+
+def _cmd_sweep(args) -> int:
+    from .case.loading import read_case_dict
+    from .sweeps import SweepInterrupted, make_plan, parse_vary, read_sweep_file, run_sweep
+    spec = {"case": args.case, "set": [], "vary": {}, "seeds": None, "combine": "product"}
+    if args.case and str(args.case).endswith(".toml") and Path(args.case).is_file() \
+            and "case" in read_case_dict(args.case)[0]:
+        spec.update(read_sweep_file(Path(args.case)))
+    vary = dict(spec.get("vary", {}))
+    for k, v in parse_vary(args.vary).items():
+        if k in vary:
+            raise DumpflowError(f"--vary {k}: the sweep file varies it already")
+        vary[k] = v
+    seeds = args.seeds if args.seeds is not None else spec.get("seeds")
+    plan = make_plan(spec["case"], list(spec.get("set", [])) + args.overrides, vary, seeds,
+                     args.combine or spec.get("combine", "product"))
+    if not plan.vary and plan.seeds is None:
+        raise DumpflowError("a sweep needs something to vary: give --vary KEY=V1,V2 or --seeds N")
+    out = Path(args.out) if args.out else Path("runs") / f"sweep-{plan.base.get('name', 'case')}"
+    plot = [p.strip() for p in args.plot.split(",") if p.strip()] if args.plot else None
+    if plan.combine == "zip" and plan.vary:
+        parts = [f"{len(next(iter(plan.vary.values())))} values of {', '.join(plan.vary)} together"]
+    else:
+        parts = [f"{len(v)} {k}" for k, v in plan.vary.items()]
+    parts += [f"{len(plan.seeds)} seeds"] if plan.seeds else []
+    print(f"[dumpflow] sweep of {plan.case}: {len(plan.members)} members ({' x '.join(parts)}) -> {out}",
+          file=sys.stderr)
+    try:
+        if not args.scheduler_timeout > 0:
+            raise DumpflowError(f"--scheduler-timeout {args.scheduler_timeout}: give a positive number of seconds")
+        outcome, _ = run_sweep(plan, out, args.scheduler, args.workers, args.force, plot, not args.no_progress,
+                               args.scheduler_timeout)
+    except SweepInterrupted as e:
+        print(f"dumpflow: sweep {e}", file=sys.stderr)
+        return 130
+    n_ok = len(plan.members) - len(outcome.failed)
+    print(f"{n_ok} of {len(plan.members)} members completed ({outcome.skipped} from before) in "
+          f"{outcome.wall_time_s:.1f} s" + (f" on the {outcome.where}" if outcome.where else ""))
+    for r in outcome.failed:
+        print(f"  {r['name']}: {r['status']}: {r['message']}")
+    print(f"results in {out}/ (members.csv, results.csv, results.nc"
+          + (", statistics.csv, statistics.nc" if plan.seeds else "") + ", figures/)")
+    return 0 if not outcome.failed else 1
 
 
 def _cmd_validate(args) -> int:
@@ -207,13 +283,20 @@ def _cmd_run(args) -> int:
         raise DumpflowError(f"--out {out} holds a run already (summary.json / case.toml): nothing was changed; "
                             f"--force replaces it, dumpflow resume {out} continues it")
     if args.seeds is not None:
-        from .ensemble import describe, run_ensemble
-        res = run_ensemble(args.case, args.overrides, args.seeds, out, progress=not args.no_progress,
-                           force=args.force)
+        from .ensemble import describe
+        from .sweeps import SweepInterrupted, run_ensemble
+        try:
+            res = run_ensemble(args.case, args.overrides, args.seeds, out, progress=not args.no_progress,
+                               force=args.force)
+        except SweepInterrupted as e:
+            print(f"dumpflow: ensemble {e}", file=sys.stderr)
+            return 130
         for line in describe(res["statistics"]):
             print(line)
-        print(f"ensemble of {res['n_members']} in {out}/ (ensemble.json, seed-*/)")
-        return 0
+        print(f"ensemble of {res['n_members']} in {out}/ (ensemble.json, members.csv, results.csv, seed-*/)")
+        for f in res.get("failed", []):
+            print(f"  {f['member']}: {f['status']}: {f['message']}")
+        return 0 if not res.get("failed") else 1
     _warn_unused(args.case, args.overrides, case)
     from .case.estimates import derived_numbers, refuse_if_too_big
     cost = derived_numbers(case)
@@ -275,6 +358,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_resume(args)
         if args.command == "validate":
             return _cmd_validate(args)
+        if args.command == "sweep":
+            return _cmd_sweep(args)
         return _cmd_run(args)
     except SimulationDiverged as e:
         print(f"dumpflow: {e}", file=sys.stderr)

@@ -1,27 +1,23 @@
-"""Ensembles over seeds: one case, N particle insertions, every number as mean +- spread.
+"""Statistics of an ensemble: every number of the members' summaries as mean +- spread.
 
 A particle cloud is chaotic: one run is one sample (the hopper's deposit width
-moves by +-0.01 to 0.02 m between seeds and between output schedules).  An
-ensemble runs the case with ``particles.insertion.seed`` = s0, s0 + 1, ...,
-s0 + N - 1 (s0 the case's seed), each member an ordinary run folder
-``DIR/seed-S/``, and writes ``DIR/ensemble.json``: for every number of the
-members' summary.json (nested keys joined by dots, e.g. ``deposit.span90_m``)
-the mean, the sample standard deviation (N - 1), min, max and count, plus the
-seeds and the members' folders.
+moves by +-0.01 to 0.02 m between seeds and between output schedules).
+``dumpflow run --seeds N`` (``sweep.run_ensemble``) runs the case with
+``particles.insertion.seed`` = s0, s0 + 1, ..., s0 + N - 1 on Dask, each member
+an ordinary run folder ``DIR/seed-S/``, and writes ``DIR/ensemble.json`` with,
+for every number of the members' summary.json (nested keys joined by dots,
+e.g. ``deposit.span90_m``), the statistics computed here: the mean, the
+sample standard deviation (N - 1), min, max and count.
 """
 from __future__ import annotations
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 
-from .errors import DumpflowError
-from .output.files import write_json
 
 # numbers of a summary that describe the run, not its result: not averaged
-_SKIP = ("wall_time_s", "version", "particle_steps_per_s", "cell_steps_per_s", "wall_time_per_simulated_s")
+_SKIP = ("wall_time_s", "compile_time_s", "version", "particle_steps_per_s", "cell_steps_per_s", "wall_time_per_simulated_s")
 
 
 def flatten(summary: dict, prefix: str = "") -> dict[str, float]:
@@ -48,30 +44,6 @@ def statistics(summaries: list[dict]) -> dict[str, dict]:
         stats[k] = {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if len(v) > 1 else 0.0,
                     "min": float(v.min()), "max": float(v.max()), "count": int(len(v))}
     return stats
-
-
-def run_ensemble(case_name, overrides: list[str], seeds: int, out: Path, progress: bool = False,
-                 force: bool = False) -> dict:
-    """Run the case over ``seeds`` insertion seeds into ``out``/seed-S/ and write ensemble.json."""
-    from .case import build_model, load_case
-    from .simulation import Simulation
-    if seeds < 1:
-        raise DumpflowError(f"--seeds {seeds}: give at least 1 member")
-    base = load_case(case_name, overrides)
-    if base.particles is None:
-        raise DumpflowError(f"--seeds: case {base.name!r} has no particles, so there is no seed to vary")
-    s0 = int(base.particles.insertion.seed)
-    members, summaries = [], []
-    for k in range(seeds):
-        seed = s0 + k
-        case = load_case(case_name, list(overrides) + [f"particles.insertion.seed={seed}"])
-        folder = out / f"seed-{seed}"
-        print(f"[dumpflow] ensemble member {k + 1}/{seeds}: seed {seed} -> {folder}", file=sys.stderr, flush=True)
-        summaries.append(Simulation(case, build_model(case), folder, progress=progress, force=force).run())
-        members.append({"seed": seed, "folder": folder.name})
-    result = {"case": base.name, "members": members, "n_members": seeds, "statistics": statistics(summaries)}
-    write_json(out / "ensemble.json", result)
-    return result
 
 
 def describe(stats: dict, keys=("deposit.span90_m", "deposit.width_m", "deposit.height_m",

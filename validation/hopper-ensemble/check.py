@@ -45,7 +45,7 @@ KEYS = ("deposit.span90_m", "deposit.width_m", "deposit.height_m")
 
 
 def main(seeds: int = 5) -> int:
-    from dumpflow.ensemble import run_ensemble
+    from dumpflow.sweeps import run_ensemble
     work = HERE / "runs"
     r = Report("hopper-ensemble", HERE)
     r.reference = "Harada et al. (the study): deposit width about 0.32 m (SPEC §5); ensembles over seeds"

@@ -67,18 +67,33 @@ def parse_override(item: str) -> tuple[list[str], object]:
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """Each ``a.b.c=value`` set in the raw case table; a number in the path indexes a
+    list of tables (``fluid.water.0.level=0.2``, ``gauges.1.x=0.3``)."""
     for item in overrides or []:
         path, value = parse_override(item)
         node = data
         for part in path[:-1]:
-            nxt = node.get(part)
-            if nxt is None:
-                nxt = node[part] = {}
-            if not isinstance(nxt, dict):
+            if isinstance(node, list):
+                nxt = node[_index(node, part, item)]
+            else:
+                nxt = node.get(part)
+                if nxt is None:
+                    nxt = node[part] = {}
+            if not isinstance(nxt, (dict, list)):
                 raise DumpflowError(f"--set '{item}': '{part}' is a value, not a section")
             node = nxt
-        node[path[-1]] = value
+        if isinstance(node, list):
+            node[_index(node, path[-1], item)] = value
+        else:
+            node[path[-1]] = value
     return data
+
+
+def _index(items: list, part: str, item: str) -> int:
+    if not part.isdigit() or int(part) >= len(items):
+        raise DumpflowError(f"--set '{item}': '{part}' must index the list of {len(items)} there "
+                            f"(0 to {len(items) - 1})")
+    return int(part)
 
 
 def _format_errors(err: ValidationError, source: str) -> str:
