@@ -30,7 +30,7 @@ def model_for(cells: float, dim: int, turbulence: str):
     case = validate_case({
         "name": "bench", "dimension": dim, "domain": {"lower": [0, 0, 0], "upper": upper},
         "time": {"end": 1.0},
-        "fluid": {"grid": {"cells": grid}, "turbulence": {"model": turbulence},
+        "fluid": {"grid": {"cells": grid}, "turbulence": {"type": turbulence},
                   "water": [{"type": "box", "lower": [0, 0, 0], "upper": [0.25, 0.5, upper[2] or 1.0]}]}})
     return build_fluid(case)
 

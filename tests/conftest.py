@@ -46,7 +46,7 @@ def fluid_case(**sections):
 def tank_case(nx=30, ny=12, level=0.17, amplitude=0.0, turbulence="laminar", dimension=2, nz=1, **fluid):
     """The hopper tank (0.9 x 0.3 m) with water to ``level``."""
     f = {"grid": {"cells": [nx, ny, nz]}, "water": [{"type": "level", "level": level, "amplitude": amplitude}],
-         "turbulence": {"model": turbulence}}
+         "turbulence": {"type": turbulence}}
     f.update(fluid)
     dz = 0.13 if dimension == 3 else 0.0
     return fluid_case(dimension=dimension, domain={"lower": [-0.45, 0, 0], "upper": [0.45, 0.3, dz]}, fluid=f)

@@ -26,7 +26,7 @@ def test_every_builtin_case_runs_at_smoke_size(name, tmp_path):
 KEYS = ["time.end", "time.output_interval", "fluid.cfl", "fluid.grid.cell_size", "fluid.max_dt",
         "fluid.properties.water_density", "fluid.turbulence.C_mu", "fluid.water", "fluid.sides",
         "gauges", "dam_break.column_width", "dam_break.tank_height", "fluid.pressure.tolerance",
-        "fluid.advection.scheme", "fluid.obstacles", "nonsense.key", "fluid", "time"]
+        "fluid.advection.type", "fluid.advection.scheme", "fluid.obstacles", "nonsense.key", "fluid", "time"]
 VALUES = st.one_of(st.integers(-10, 10).map(str), st.floats(-1e3, 1e3, allow_nan=False).map(repr),
                    st.sampled_from(["'x'", "true", "[]", "[1, 2]", "{a=1}", "nan", "inf", "-0.0", "1e-300",
                                     "[{type=\"box\"}]", "\"open\"", "{\"+y\"=\"wall\"}", ""]))

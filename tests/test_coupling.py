@@ -90,7 +90,7 @@ def _coupled_box(n=30, seed=3):
                       "insertion": {"type": "random", "lower": [0.05, 0.08, 0], "upper": [0.15, 0.16, 0], "seed": seed}},
         "walls": [{"type": "box", "lower": [0, 0, 0], "upper": [0.2, 0.3, 0.0], "open": ["+y"]}],
         "fluid": {"grid": {"cell_size": 0.01}, "water": [{"type": "level", "level": 0.2}],
-                  "turbulence": {"model": "laminar"}},
+                  "turbulence": {"type": "laminar"}},
         "time": {"end": 0.1}})
     return case, build_model(case)
 
@@ -240,7 +240,7 @@ def test_hopper_bad_input_is_one_clear_message():
     code, _, err = run_cli(["run", "--no-progress", "--set", "fluid.grid.cell_size=0.005"])
     assert code == 2 and "coarsen fluid.grid" in err
     # a drag law that does not exist
-    code, _, err = run_cli(["check", "--set", "coupling.drag.law='stokes'"])
+    code, _, err = run_cli(["check", "--set", "coupling.drag.type='stokes'"])
     assert code == 2 and "coupling.drag" in err
 
 

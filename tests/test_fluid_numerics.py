@@ -46,7 +46,7 @@ def two_phase_problem(dimension=2):
     m = build_fluid(case)
     pb = m.problem
     dt = 1e-3
-    pb.assemble(m.state.rho_face, m.state.alpha_face, dt)
+    pb.assemble(m.state.rho_face, m.state.void_fraction_face, dt)
     rng = np.random.default_rng(3)
     pb.rhs[...] = rng.standard_normal(pb.rhs.shape) * 1e-5 * (pb.diag > 0)
     return m, pb, dt
@@ -78,14 +78,14 @@ def test_hsmac_and_multigrid_give_the_same_velocity():
         pb.p[...] = 0.0
         vel = tuple(u.copy() for u in ustar)
         if isinstance(solver, HSMAC):
-            it, err = solver.solve_velocity(pb, vel, s.rho_face, s.alpha_face, s.dvoid_dt, dt)
+            it, err = solver.solve_velocity(pb, vel, s.rho_face, s.void_fraction_face, s.dvoid_dt, dt)
         else:
-            pb.divergence(vel, s.alpha_face, s.dvoid_dt, out=pb.rhs)
+            pb.divergence(vel, s.void_fraction_face, s.dvoid_dt, out=pb.rhs)
             pb.rhs *= -1.0
             it, err = solver.solve(pb, dt)
             pb.correct(vel, s.rho_face, dt)
         assert err <= 1e-12
-        div = pb.divergence(vel, s.alpha_face, s.dvoid_dt, out=np.zeros(m.grid.n))
+        div = pb.divergence(vel, s.void_fraction_face, s.dvoid_dt, out=np.zeros(m.grid.n))
         assert np.abs(div * dt / m.grid.volume[m.grid.interior()]).max() < 2e-12
         results.append((vel, pb.p.copy(), it))
     (v1, p1, it_mg), (v2, p2, it_hs) = results

@@ -56,7 +56,7 @@ def test_closed_tank_keeps_its_water_through_a_collapse(water):
     volume to 1e-6 relative and 0 <= F <= 1 within 1e-6 the whole run."""
     case = fluid_case(domain={"lower": [0, 0, 0], "upper": [0.4, 0.2, 0.0]},
                       fluid={"grid": {"cells": [60, 30, 1]}, "sides": {"+y": "no-slip"},
-                             "water": water, "turbulence": {"model": "k-epsilon"}})
+                             "water": water, "turbulence": {"type": "k-epsilon"}})
     m = build_fluid(case)
     v0 = m.water_volume()
     worst = 0.0
@@ -75,7 +75,7 @@ def test_closed_tank_keeps_its_water_through_a_collapse(water):
 
 
 def _dam_break(dimension, **fluid):
-    f = {"grid": {"cells": [40, 16, 3 if dimension == 3 else 1]}, "turbulence": {"model": "laminar"}}
+    f = {"grid": {"cells": [40, 16, 3 if dimension == 3 else 1]}, "turbulence": {"type": "laminar"}}
     f.update(fluid)
     return fluid_case(dimension=dimension, fluid=f,
                       dam_break={"column_width": 0.05, "column_height": 0.1, "tank_length": 0.4,
@@ -98,7 +98,7 @@ def test_3d_reproduces_2d_when_nothing_varies_across():
 def test_hsmac_gives_the_flow_of_multigrid():
     """The paper's pressure iteration and the fast solver: the same dam-break flow."""
     runs = []
-    for pressure in ({"solver": "mg-pcg", "tolerance": 1e-10}, {"solver": "hsmac", "tolerance": 1e-10}):
+    for pressure in ({"type": "mg-pcg", "tolerance": 1e-10}, {"type": "hsmac", "tolerance": 1e-10}):
         m = build_fluid(_dam_break(2, grid={"cells": [24, 10, 1]}, pressure=pressure))
         m.advance_to(0.1)
         runs.append(m)
@@ -118,7 +118,7 @@ def test_homogeneous_turbulence_decays_as_k_epsilon_says():
                       fluid={"grid": {"cells": [8, 8, 1]},
                              "sides": {"-x": "free-slip", "+x": "free-slip", "-y": "free-slip", "+y": "free-slip"},
                              "water": [{"type": "box", "lower": [0, 0, 0], "upper": [0.2, 0.2, 1]}],
-                             "turbulence": {"model": "k-epsilon", "reference_speed": 1.0},
+                             "turbulence": {"type": "k-epsilon", "reference_speed": 1.0},
                              "max_dt": 2e-3})
     m = build_fluid(case)
     s = m.state

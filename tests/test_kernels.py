@@ -55,7 +55,7 @@ def test_contact_kernel_matches_numpy_reference(law):
                    ext, force, torque, csum)
 
     # reference: every listed pair in contact, then every wall contact
-    lawfn = ref.linear_law if law.law == "linear" else ref.hertz_law
+    lawfn = ref.linear_law if law.type == "linear" else ref.hertz_law
     prm = law.params()
     F = np.zeros_like(force)
     T = np.zeros_like(torque)

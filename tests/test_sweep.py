@@ -30,9 +30,9 @@ def rows(path):
 # -- the plan ------------------------------------------------------------------------------------
 
 def test_vary_values_are_toml_and_commas_inside_lists_do_not_split():
-    v = parse_vary(["particles.density=2400,2600.5", "dem.skin=[1, 2],[3, 4]", "coupling.drag.law=di-felice"])
+    v = parse_vary(["particles.density=2400,2600.5", "dem.skin=[1, 2],[3, 4]", "coupling.drag.type=di-felice"])
     assert v == {"particles.density": [2400, 2600.5], "dem.skin": [[1, 2], [3, 4]],
-                 "coupling.drag.law": ["di-felice"]}
+                 "coupling.drag.type": ["di-felice"]}
 
 
 def test_ranges_include_both_ends():

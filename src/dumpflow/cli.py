@@ -217,7 +217,7 @@ def _cmd_check(args) -> int:
     if "cell_to_particle_diameter" in d:
         print(f"coupling              smallest cell = {d['cell_to_particle_diameter']:.2f} particle diameters "
               f"({'fine' if d['cell_size_ok_for_void_fraction'] else 'TOO SMALL'} for the CIC void fraction), "
-              f"drag {res['case']['coupling']['drag']['law']}, form {res['case']['coupling']['drag'].get('form', '-')}")
+              f"drag {res['case']['coupling']['drag']['type']}, form {res['case']['coupling']['drag'].get('form', '-')}")
     if "slab_depth_m" in d:
         print(f"2D slab               each particle stands for a slab {d['slab_depth_m']:.4g} m deep "
               f"(void fraction rule '{d['void_fraction_rule']}')")

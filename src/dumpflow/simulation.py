@@ -360,8 +360,8 @@ class Simulation:
             c = self.model
             s["phase_us_per_cell_step"].update({k: 1e6 * v / (cells * steps) for k, v in c.phase_time.items()})
             s.update({"dem_substeps_per_fluid_step": c.dem_substeps / steps,
-                      "void_fraction_min": float(m.state.alpha[m.grid.interior()].min()),
-                      "cells_raised_to_alpha_min": int(c.alpha_raised),
+                      "void_fraction_min": float(m.state.void_fraction[m.grid.interior()].min()),
+                      "cells_raised_to_void_fraction_min": int(c.void_fraction_raised),
                       "fluid_steps_limited_by": dict(sorted(c.limit_steps.items(), key=lambda kv: -kv[1])),
                       "slab_depth_m": c.slab_depth, "void_fraction_rule": c.representation.name,
                       "wall_time_per_simulated_s": self.wall_time / max(m.time, 1e-12)})

@@ -36,8 +36,8 @@ VARIANTS = {
     # 0.75 cm is 1.5 d to round-off: the cell-size guard is eased by 1 % to admit it
     "cells 0.75 cm": ["fluid.grid.cell_size=0.0075", "coupling.min_cell_diameters=1.485"],
     "near-laminar start": ["fluid.turbulence.k_fraction=0.0"],
-    "paper's drag, model A": ["coupling.drag={law='ergun-wen-yu'}"],
-    "paper's drag as printed": ["coupling.drag={law='ergun-wen-yu', form='as-printed'}"],
+    "paper's drag, model A": ["coupling.drag={type='ergun-wen-yu'}"],
+    "paper's drag as printed": ["coupling.drag={type='ergun-wen-yu', form='as-printed'}"],
     "kawaguchi": ["coupling.void_fraction_2d='kawaguchi'"],
     "one-bead slab (2.8x load)": ["coupling.represents={count=660, depth=0.005}"],
 }

@@ -48,7 +48,7 @@ def model(U: float, eps: float, cell=None, drag=None):
         "fluid": {"grid": {"cell_size": cell}, "water": [{"type": "box", "lower": [0, 0, 0], "upper": [WIDTH, HEIGHT, WIDTH]}],
                   "sides": {"-x": "free-slip", "+x": "free-slip", "-z": "free-slip", "+z": "free-slip",
                             "-y": "inlet", "+y": "open"},
-                  "inflow_velocity": U, "turbulence": {"model": "laminar"},
+                  "inflow_velocity": U, "turbulence": {"type": "laminar"},
                   "properties": {"water_density": RHO, "water_viscosity": MU}}})
     return CoupledModel(dem, build_fluid(case), drag=drag), eps_true, bed
 
@@ -62,5 +62,5 @@ def pressure_gradient(U: float, eps: float, t_end=0.3, **kw):
     L = bed[1] - bed[0]
     sel = (yc > bed[0] + 0.25 * L) & (yc < bed[1] - 0.25 * L)
     slope = np.polyfit(yc[sel], p[sel], 1)[0]
-    a = f.state.alpha[f.grid.interior()].mean(axis=(0, 2))
+    a = f.state.void_fraction[f.grid.interior()].mean(axis=(0, 2))
     return -slope - RHO * 9.81, eps_true, float(a[sel].mean())

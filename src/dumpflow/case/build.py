@@ -120,7 +120,7 @@ def _build_model(case: Case, particles: ParticleSet | None = None):
         rep = c.representation(case.dimension, p.n_mobile, 2.0 * float(p.radius[p.mobile].max()))
     except ValueError as e:
         raise DumpflowError(str(e)) from None
-    return CoupledModel(dem, build_fluid(case), drag=c.drag, representation=rep, alpha_min=c.alpha_min,
+    return CoupledModel(dem, build_fluid(case), drag=c.drag, representation=rep, void_fraction_min=c.void_fraction_min,
                         min_cell_diameters=c.min_cell_diameters, reaction_relaxation=c.reaction_relaxation,
                         bead_courant=c.bead_courant, max_void_change=c.max_void_change)
 

@@ -61,7 +61,7 @@ class Obstacle(_Section):
 class MultigridSpec(_Section):
     """CG preconditioned by geometric multigrid (the fast solver, default)."""
 
-    solver: Literal["mg-pcg"] = "mg-pcg"
+    type: Literal["mg-pcg"] = "mg-pcg"
     tolerance: float = Field(1e-8, gt=0, lt=1e-2, description="largest |div u| dt left in a cell [-]")
     max_iterations: int = Field(200, ge=1)
     smoothing: int = Field(2, ge=1, description="Gauss-Seidel sweeps before and after each coarse correction")
@@ -76,7 +76,7 @@ class MultigridSpec(_Section):
 class HSMACSpec(_Section):
     """The paper's HSMAC pressure-velocity iteration (Hirt & Cook 1972)."""
 
-    solver: Literal["hsmac"] = "hsmac"
+    type: Literal["hsmac"] = "hsmac"
     tolerance: float = Field(1e-8, gt=0, lt=1e-2, description="largest |div u| dt left in a cell [-]")
     max_iterations: int = Field(20000, ge=1)
     relaxation: float = Field(1.8, gt=0, lt=2, description="over-relaxation factor [-]")
@@ -89,7 +89,7 @@ class HSMACSpec(_Section):
 class THINCSpec(_Section):
     """Volume of fluid with THINC/SW reconstruction (the only method now)."""
 
-    method: Literal["thinc"] = "thinc"
+    type: Literal["thinc"] = "thinc"
     beta: float = Field(3.5, gt=0.5, le=10, description="interface steepness [-]")
 
     def build(self):
@@ -97,10 +97,10 @@ class THINCSpec(_Section):
         return THINCVOF(beta=self.beta)
 
 
-AdvectionSpec = Annotated[Upwind | TVD, Field(discriminator="scheme")]
-DragSpec = Annotated[ErgunWenYu | DiFelice | SchillerNaumann, Field(discriminator="law")]
-PressureSpec = Annotated[MultigridSpec | HSMACSpec, Field(discriminator="solver")]
-TurbulenceSpec = Annotated[Laminar | KEpsilon, Field(discriminator="model")]
+AdvectionSpec = Annotated[Upwind | TVD, Field(discriminator="type")]
+DragSpec = Annotated[ErgunWenYu | DiFelice | SchillerNaumann, Field(discriminator="type")]
+PressureSpec = Annotated[MultigridSpec | HSMACSpec, Field(discriminator="type")]
+TurbulenceSpec = Annotated[Laminar | KEpsilon, Field(discriminator="type")]
 
 
 class FluidSpec(_Section):
@@ -162,7 +162,7 @@ class CouplingSpec(_Section):
         "2D: the real particle count and tank depth the 2D particles stand for (sets slab_depth)"))
     void_fraction_2d: Literal["slab", "kawaguchi"] = Field("slab", description=(
         "2D void fraction: 'slab' (volume per slab) or 'kawaguchi' (areal, converted)"))
-    alpha_min: float = Field(0.25, gt=0, lt=1, description="smallest void fraction the fluid accepts [-]")
+    void_fraction_min: float = Field(0.25, gt=0, lt=1, description="smallest void fraction the fluid accepts [-]")
     min_cell_diameters: float = Field(1.5, gt=0, description="smallest fluid cell, in particle diameters [-]")
     reaction_relaxation: float = Field(1.0, gt=0, le=2, description=(
         "largest dt sum K / (rho a V) of a cell's water in one step (the explicit reaction; 1: monotone) [-]"))
@@ -174,7 +174,7 @@ class CouplingSpec(_Section):
     def _renamed(cls, data):
         if isinstance(data, dict) and "drag_form" in data:
             raise ValueError("coupling.drag_form is now coupling.drag.form: 'model-a' (default, consistent) or "
-                             "'as-printed' (SPEC §2 to the letter), e.g. coupling.drag = {law = 'ergun-wen-yu', "
+                             "'as-printed' (SPEC §2 to the letter), e.g. coupling.drag = {type = 'ergun-wen-yu', "
                              "form = 'as-printed'}")
         return data
 

@@ -119,6 +119,8 @@ def load_case(case: str | Path | None = None, overrides: list[str] | None = None
 
 
 def validate_case(data: dict, source: str = "<dict>") -> Case:
+    from .renamed import refuse_old_keys
+    refuse_old_keys(data, source)
     try:
         return Case.model_validate(data)
     except ValidationError as e:

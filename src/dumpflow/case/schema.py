@@ -53,8 +53,8 @@ class Particles(_Section):
     insertion: RandomFill
 
 
-ContactSpec = Annotated[LinearSpringDashpot | HertzMindlin, Field(discriminator="law")]
-RollingSpec = Annotated[NoRollingResistance | ConstantRollingTorque, Field(discriminator="law")]
+ContactSpec = Annotated[LinearSpringDashpot | HertzMindlin, Field(discriminator="type")]
+RollingSpec = Annotated[NoRollingResistance | ConstantRollingTorque, Field(discriminator="type")]
 
 
 class DEM(_Section):

@@ -47,14 +47,14 @@ class CoupledModel:
     ``drag``: DiFelice (default) | ErgunWenYu | SchillerNaumann; ``representation``: what a
     particle stands for in the void fraction (``void_fraction.Volume`` in 3D;
     ``Slab(depth)`` (default: one particle diameter deep) or ``Kawaguchi(depth)``
-    in 2D); ``alpha_min``: the smallest void fraction the fluid accepts (a denser
+    in 2D); ``void_fraction_min``: the smallest void fraction the fluid accepts (a denser
     cell is raised to it and counted); ``min_cell_diameters``: cells smaller than
     this many particle diameters are refused (CIC needs ~1.5);
     ``reaction_relaxation``, ``bead_courant``, ``max_void_change``: the step's
     stability margins (see the module docstring).
     """
 
-    def __init__(self, dem, fluid, drag=None, representation=None, alpha_min=0.25, min_cell_diameters=1.5,
+    def __init__(self, dem, fluid, drag=None, representation=None, void_fraction_min=0.25, min_cell_diameters=1.5,
                  reaction_relaxation=1.0, bead_courant=0.5, max_void_change=0.05):
         self.dem, self.fluid = dem, fluid
         self.drag = drag or DiFelice()
@@ -70,7 +70,7 @@ class CoupledModel:
                                 f"{'3D' if representation.depth is None else '2D'} cases")
         self.representation = representation
         self.slab_depth = representation.depth
-        self.alpha_min = float(alpha_min)
+        self.void_fraction_min = float(void_fraction_min)
         self.reaction_relaxation = float(reaction_relaxation)
         self.bead_courant = float(bead_courant)
         self.max_void_change = float(max_void_change)
@@ -91,7 +91,7 @@ class CoupledModel:
         self.grad_p = tuple(np.zeros(gr.face_shape(d)) for d in range(3))
         self._h_min = min(float(np.diff(fc).min()) for fc, a in zip(gr.faces, gr.active) if a)
         self.pos_exchange = p.pos.copy()
-        self.alpha_raised = 0
+        self.void_fraction_raised = 0
         self.drag_total = np.zeros(3)          # impulse the particles received from the drag in the last step [N s]
         self.void_fraction_particles = None    # the particles' own void fraction a_p (compact cells) [-]
         self._solid = np.zeros(gr.n)
@@ -132,9 +132,9 @@ class CoupledModel:
         c = self.cic
         spread_solid(p.pos, self._measure, p.active, c.cx, c.cy, c.cz, c.fx, c.fy, c.fz, c.flat, self._solid)
         a = self.representation.convert(1.0 - self._solid / self.cell_volume)
-        low = a < self.alpha_min
-        self.alpha_raised = int(low.sum())
-        a[low] = self.alpha_min
+        low = a < self.void_fraction_min
+        self.void_fraction_raised = int(low.sum())
+        a[low] = self.void_fraction_min
         sl = gr.interior()
         # particles displace water, not air: a = 1 - F (1 - a_particles), so a bead
         # stream falling through air drives no air flow (air drag is neglected anyway;
@@ -144,16 +144,16 @@ class CoupledModel:
         # creates no volume (taken as (a^n - a^(n-1))/dt it drove the surface cells
         # into a blow-up)
         # the free surface carries a F from the void fraction its content was last written
-        # with (``s.alpha`` now) to 1 - F (1 - a_p^(n+1)), with the source F (a_p^(n+1) - a_p^n)
+        # with (``s.void_fraction`` now) to 1 - F (1 - a_p^(n+1)), with the source F (a_p^(n+1) - a_p^n)
         F = np.clip(s.F[sl], 0.0, 1.0)
         prev = self.void_fraction_particles
         self.void_fraction_particles = a
         end = 1.0 - F * (1.0 - a)
         if prev is None or dt <= 0:
-            s.alpha[sl] = end
-            fill_scalar_ghosts(s.alpha, self._g, self._n)
+            s.void_fraction[sl] = end
+            fill_scalar_ghosts(s.void_fraction, self._g, self._n)
             return
-        self.fluid.set_void_fraction(s.alpha[sl].copy(), end, F * (a - prev) / dt)
+        self.fluid.set_void_fraction(s.void_fraction[sl].copy(), end, F * (a - prev) / dt)
 
     def exchange(self) -> dict:
         """Phase 1: the fluid at every particle (frozen over the step); returns the coupling's
@@ -166,7 +166,7 @@ class CoupledModel:
         fl = f.fluids
         rate_f = fluid_at_particles(
             self._law, p.pos, p.vel, p.volume, p.radius, p.active, s.vel, self.grad_p,
-            tuple(gr.open_face), s.F, s.alpha, self.cic, self.cell_volume, fl.water_density, fl.water_viscosity,
+            tuple(gr.open_face), s.F, s.void_fraction, self.cic, self.cell_volume, fl.water_density, fl.water_viscosity,
             self.dem.tmask, p.drag_k, p.drag_vel, p.external_force)
         self.pos_exchange[...] = p.pos
         p.drag_impulse[...] = 0.0
@@ -241,7 +241,7 @@ class CoupledModel:
         gr = self.fluid.grid
         sl = gr.interior()
         s = self.fluid.state
-        return float((s.F[sl] * s.alpha[sl] * gr.volume[sl] * (~gr.solid)).sum())
+        return float((s.F[sl] * s.void_fraction[sl] * gr.volume[sl] * (~gr.solid)).sum())
 
 
 def check_cell_size(grid, diameter: float, min_diameters: float) -> None:

@@ -133,7 +133,7 @@ class ErgunWenYu(BaseModel):
     the consistent model-A form by default."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    law: Literal["ergun-wen-yu"] = "ergun-wen-yu"
+    type: Literal["ergun-wen-yu"] = "ergun-wen-yu"
     switch: float = Field(0.8, gt=0, lt=1, description="void fraction of the Ergun / Wen-Yu switch [-]")
     form: Literal["model-a", "as-printed"] = Field("model-a", description=(
         "'model-a': the Ergun branch times the void fraction (Gidaspow), consistent with -V_p grad P "
@@ -151,7 +151,7 @@ class DiFelice(BaseModel):
     """Di Felice (1994)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    law: Literal["di-felice"] = "di-felice"
+    type: Literal["di-felice"] = "di-felice"
 
     def params(self):
         return DiFeliceParams(0.0)
@@ -161,7 +161,7 @@ class SchillerNaumann(BaseModel):
     """An isolated sphere, Schiller & Naumann (1933)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    law: Literal["schiller-naumann"] = "schiller-naumann"
+    type: Literal["schiller-naumann"] = "schiller-naumann"
 
     def params(self):
         return SchillerNaumannParams(0.0)

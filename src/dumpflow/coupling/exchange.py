@@ -31,7 +31,7 @@ from .drag import drag_coefficient
 from .interpolation import face_stencil, inside, point_weights
 
 @njit
-def fluid_at_particles(law, pos, vel, volume_p, radius, active, vels, grads, opens, F, alpha, cic,
+def fluid_at_particles(law, pos, vel, volume_p, radius, active, vels, grads, opens, F, void_fraction, cic,
                        cell_volume, rho_w, mu_w, tmask, drag_k, drag_vel, pressure_force):
     """The fluid seen by every particle: ``drag_k`` = F_p K [kg/s], ``drag_vel`` = u_f [m/s] and
     ``pressure_force`` = -F_p V_p grad P [N] (all 0 for a particle outside the water).  Returns
@@ -39,7 +39,7 @@ def fluid_at_particles(law, pos, vel, volume_p, radius, active, vels, grads, ope
     sum K_p w / (rho_w a V) [1/s] (a bead's own, K_p / m_p, needs no limit: its drag is implicit)."""
     gx, gy, gz = cic.g
     flat = cic.flat
-    ksum = np.zeros(alpha.shape)
+    ksum = np.zeros(void_fraction.shape)
     idx = np.zeros((8, 3), np.int64)
     w = np.zeros(8)
     ndim = 2 if flat else 3
@@ -61,7 +61,7 @@ def fluid_at_particles(law, pos, vel, volume_p, radius, active, vels, grads, ope
             for b, wb in ((j0, 1.0 - wy), (j1, wy)):
                 for c, wc in ((k0, 1.0 - wz), (k1, wz)):
                     Fp += wa * wb * wc * F[a + gx, b + gy, c + gz]
-                    ap += wa * wb * wc * alpha[a + gx, b + gy, c + gz]
+                    ap += wa * wb * wc * void_fraction[a + gx, b + gy, c + gz]
         Fp = min(max(Fp, 0.0), 1.0)
         if Fp <= 0.0:
             continue
@@ -90,7 +90,7 @@ def fluid_at_particles(law, pos, vel, volume_p, radius, active, vels, grads, ope
         for j in range(ksum.shape[1]):
             for k in range(ksum.shape[2]):
                 if ksum[i, j, k] > 0.0:
-                    a = max(alpha[i + gx, j + gy, k + gz], 1e-3)
+                    a = max(void_fraction[i + gx, j + gy, k + gz], 1e-3)
                     rate_f = max(rate_f, ksum[i, j, k] / (rho_w * a * cell_volume[i, j, k]))
     return rate_f
 

@@ -77,7 +77,7 @@ class Upwind(BaseModel):
     """First-order upwind advection (the paper's scheme)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    scheme: Literal["upwind"] = "upwind"
+    type: Literal["upwind"] = "upwind"
 
     def params(self):
         return UpwindParams(1)
@@ -87,7 +87,7 @@ class TVD(BaseModel):
     """Bounded second-order advection with a flux limiter."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    scheme: Literal["tvd"] = "tvd"
+    type: Literal["tvd"] = "tvd"
     limiter: Literal["van-leer", "minmod", "superbee"] = "van-leer"
 
     def params(self):

@@ -86,7 +86,7 @@ def thinc_flux_fraction(F, f_lo, f_hi, c, beta, downstream_high):
 
 
 @njit
-def vof_sweep(F, indicator, vel, alpha_face, alpha, d, open_face, area, width, volume, fluid, g, n, dt, beta, flux):
+def vof_sweep(F, indicator, vel, void_fraction_face, void_fraction, d, open_face, area, width, volume, fluid, g, n, dt, beta, flux):
     """One directional sweep of the water fraction along axis d (in place).
     Indices are unsigned (the ghost layers keep them >= 0): no wraparound code."""
     nx, ny, nz = n
@@ -118,7 +118,7 @@ def vof_sweep(F, indicator, vel, alpha_face, alpha, d, open_face, area, width, v
                                                F[Id + di, Jd + dj, Kd + dk], c, bd, high)
                 # water volume [m^3] crossing the face in the direction of the flow, signed
                 # along +d: the swept fluid volume a_f |u| A dt times the water in it
-                flux[I, J, K] = math.copysign(frac * volume[Id, Jd, Kd] * alpha_face[I, J, K], un)
+                flux[I, J, K] = math.copysign(frac * volume[Id, Jd, Kd] * void_fraction_face[I, J, K], un)
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
@@ -127,13 +127,13 @@ def vof_sweep(F, indicator, vel, alpha_face, alpha, d, open_face, area, width, v
                     continue
                 V = volume[I, J, K]
                 net = flux[I + di, J + dj, K + dk] - flux[I, J, K]
-                dil = dt * (area[I + di, J + dj, K + dk] * alpha_face[I + di, J + dj, K + dk] * vel[I + di, J + dj, K + dk]
-                            - area[I, J, K] * alpha_face[I, J, K] * vel[I, J, K])
-                F[I, J, K] += (-net + indicator[I, J, K] * dil) / (V * alpha[I, J, K])
+                dil = dt * (area[I + di, J + dj, K + dk] * void_fraction_face[I + di, J + dj, K + dk] * vel[I + di, J + dj, K + dk]
+                            - area[I, J, K] * void_fraction_face[I, J, K] * vel[I, J, K])
+                F[I, J, K] += (-net + indicator[I, J, K] * dil) / (V * void_fraction[I, J, K])
 
 
 @njit
-def redistribute_overshoot(F, alpha, volume, fluid, g, n):
+def redistribute_overshoot(F, void_fraction, volume, fluid, g, n):
     """Carry water above F = 1 (and a deficit below 0) up each column to the next cell that
     has room (or water), so that 0 <= F <= 1 and the water a F V is kept exactly.  Returns
     the water volume moved [m^3].  Why: with beads the fluid's void fraction depends on F
@@ -150,7 +150,7 @@ def redistribute_overshoot(F, alpha, volume, fluid, g, n):
                 I, J, K = i + gx, j + gy, k + gz
                 if not fluid[I, J, K]:
                     continue
-                cap = alpha[I, J, K] * volume[I, J, K]
+                cap = void_fraction[I, J, K] * volume[I, J, K]
                 w = F[I, J, K] * cap + carry
                 if w > cap:
                     carry = w - cap
@@ -166,7 +166,7 @@ def redistribute_overshoot(F, alpha, volume, fluid, g, n):
                 for j in range(ny - 1, -1, -1):
                     I, J, K = i + gx, j + gy, k + gz
                     if fluid[I, J, K]:
-                        F[I, J, K] += carry / (alpha[I, J, K] * volume[I, J, K])
+                        F[I, J, K] += carry / (void_fraction[I, J, K] * volume[I, J, K])
                         break
     return moved
 
@@ -190,7 +190,7 @@ class THINCVOF:
         self.sweep_count = 0
         self.redistributed = 0.0      # water moved up a column to keep 0 <= F <= 1 [m^3] (with beads)
 
-    def advect(self, grid, F, vel, dt, work, alpha_face=None, alpha_old=None, alpha_new=None, dalpha=None) -> float:
+    def advect(self, grid, F, vel, dt, work, void_fraction_face=None, void_fraction_old=None, void_fraction_new=None, dvoid_fraction=None) -> float:
         """Advance F by dt (in place); returns the water volume that left through open sides [m^3].
 
         With particles (void fraction a): the fluxes carry a_f u, the sweeps
@@ -212,16 +212,16 @@ class THINCVOF:
             ones = tuple(np.ones(grid.face_shape(d)) for d in range(3)) + (grid.cells(1.0),)
         for d in axes:
             fill_water_ghosts(F, g, n, grid.side_kind)
-            vof_sweep(F, indicator, vel[d], alpha_face[d] if alpha_face is not None else ones[d],
-                      alpha_old if alpha_old is not None else ones[3], d, grid.flow_face[d], grid.area[d],
+            vof_sweep(F, indicator, vel[d], void_fraction_face[d] if void_fraction_face is not None else ones[d],
+                      void_fraction_old if void_fraction_old is not None else ones[3], d, grid.flow_face[d], grid.area[d],
                       grid.width[d], grid.volume, grid.fluid_cell, g, n, dt, self.beta, flux[d])
             if grid.side_kind[2 * d] >= 2 or grid.side_kind[2 * d + 1] >= 2:
                 lo, hi = [slice(None)] * 3, [slice(None)] * 3
                 lo[d], hi[d] = grid.g[d], grid.g[d] + grid.n[d]
                 outflow += float(flux[d][tuple(hi)].sum() - flux[d][tuple(lo)].sum())
-        if alpha_new is not None:
+        if void_fraction_new is not None:
             # the volume the beads took or gave back in a full cell: the pressure's source
-            F[...] = (alpha_old * F + indicator * dalpha) / alpha_new
-            self.redistributed += redistribute_overshoot(F, alpha_new, grid.volume, grid.fluid_cell, g, n)
+            F[...] = (void_fraction_old * F + indicator * dvoid_fraction) / void_fraction_new
+            self.redistributed += redistribute_overshoot(F, void_fraction_new, grid.volume, grid.fluid_cell, g, n)
         fill_water_ghosts(F, g, n, grid.side_kind)
         return outflow

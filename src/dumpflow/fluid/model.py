@@ -42,14 +42,14 @@ class FluidState:
         self.ustar = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
         self.source = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
         self.rho_face = tuple(np.ones(grid.face_shape(d)) for d in range(3))
-        self.alpha_face = tuple(np.ones(grid.face_shape(d)) for d in range(3))
+        self.void_fraction_face = tuple(np.ones(grid.face_shape(d)) for d in range(3))
         self.F = grid.cells(0.0)
-        self.alpha = grid.cells(1.0)
+        self.void_fraction = grid.cells(1.0)
         self.dvoid_dt = grid.cells(0.0)
         self.rho = grid.cells(1.0)
         self.mu = grid.cells(0.0)
         self.mu_t = grid.cells(0.0)
-        self.mu_alpha = grid.cells(0.0)
+        self.void_fraction_mu = grid.cells(0.0)
         self.k = grid.cells(0.0)
         self.eps = grid.cells(1.0)
         self.work = {name: grid.cells(0.0) for name in ("adv_k", "adv_e", "s2", "k_new", "e_new", "indicator")}
@@ -107,8 +107,8 @@ class FluidModel:
         self.external_limits: dict = {}   # limits set by a coupled model, by name [s]
         self.markers = None               # diagnostics.markers.Markers, for the pictures
         self.coupled = False              # set by a coupled model: the void fraction varies
-        self._alpha_used = None
-        self._alpha_face_used = None
+        self._void_fraction_used = None
+        self._void_fraction_face_used = None
         self._ones = tuple(np.ones(grid.face_shape(d)) for d in range(3)) + (grid.cells(1.0),)
         self.dt_limited_by = ""
         self.last_solve = (0, 0.0)
@@ -186,14 +186,14 @@ class FluidModel:
         mixture_cells(s.F, f.water_density, f.air_density, f.water_viscosity, f.air_viscosity, s.rho, s.mu)
         for d in range(3):
             face_density(s.F, d, gr.width[d], f.water_density, f.air_density, s.rho_face[d])
-            face_average(s.alpha, d, s.alpha_face[d])
+            face_average(s.void_fraction, d, s.void_fraction_face[d])
 
     def _viscosity(self):
         s, gr = self.state, self.grid
         self.turbulence.eddy_viscosity(s, gr, s.mu_t)
-        np.multiply(s.mu + s.mu_t, s.alpha, out=s.mu_alpha)      # a mu_eff [Pa s]
-        fill_scalar_ghosts(s.mu_alpha, self._g, self._n)
-        self.turbulence.wall_viscosity(s, gr, s.mu_alpha)
+        np.multiply(s.mu + s.mu_t, s.void_fraction, out=s.void_fraction_mu)      # a mu_eff [Pa s]
+        fill_scalar_ghosts(s.void_fraction_mu, self._g, self._n)
+        self.turbulence.wall_viscosity(s, gr, s.void_fraction_mu)
 
     def _fill_velocity_ghosts(self, vel):
         for d in range(3):
@@ -206,20 +206,20 @@ class FluidModel:
         active = np.array(gr.active)
         for d in range(3):
             if gr.active[d]:
-                predictor(self._scheme, d, s.vel, s.rho_face[d], s.alpha_face[d], s.mu_alpha, s.rho, tuple(gr.width),
+                predictor(self._scheme, d, s.vel, s.rho_face[d], s.void_fraction_face[d], s.void_fraction_mu, s.rho, tuple(gr.width),
                           tuple(gr.dist), tuple(gr.area), gr.open_face[d], float(s.gravity[d]), s.source[d],
                           self._g, self._n, active, dt, s.ustar[d])
 
     def _projection(self, dt):
         s, pb = self.state, self.problem
-        pb.assemble(s.rho_face, s.alpha_face, dt)
+        pb.assemble(s.rho_face, s.void_fraction_face, dt)
         if isinstance(self.pressure, HSMAC):
             for d in range(3):
                 s.vel[d][...] = s.ustar[d]
             pb.correct(s.vel, s.rho_face, dt)          # start from last step's pressure
-            it, err = self.pressure.solve_velocity(pb, s.vel, s.rho_face, s.alpha_face, s.dvoid_dt, dt)
+            it, err = self.pressure.solve_velocity(pb, s.vel, s.rho_face, s.void_fraction_face, s.dvoid_dt, dt)
         else:
-            pb.divergence(s.ustar, s.alpha_face, s.dvoid_dt, out=pb.rhs)
+            pb.divergence(s.ustar, s.void_fraction_face, s.dvoid_dt, out=pb.rhs)
             pb.rhs *= -1.0
             # first guess: last pressure extrapolated linearly in time
             if self._p_prev is not None and self._dt_prev > 0:
@@ -262,13 +262,13 @@ class FluidModel:
         water the cells hold now, ``end`` after the step, ``rate`` = the volume source
         d(a)/dt of the projection [1/s].  The free surface carries a F from start to end."""
         s, sl = self.state, self.grid.interior()
-        if self._alpha_used is None:
-            self._alpha_used = s.alpha.copy()
-        self._alpha_used[sl] = start
-        s.alpha[sl] = end
+        if self._void_fraction_used is None:
+            self._void_fraction_used = s.void_fraction.copy()
+        self._void_fraction_used[sl] = start
+        s.void_fraction[sl] = end
         s.dvoid_dt[sl] = rate
-        fill_scalar_ghosts(self._alpha_used, self._g, self._n)
-        fill_scalar_ghosts(s.alpha, self._g, self._n)
+        fill_scalar_ghosts(self._void_fraction_used, self._g, self._n)
+        fill_scalar_ghosts(s.void_fraction, self._g, self._n)
 
     # -- the step ---------------------------------------------------------------------
     def step(self, t_limit: float = math.inf) -> float:
@@ -288,22 +288,22 @@ class FluidModel:
         c0 = _t.perf_counter()
         nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))
         work = {"indicator": s.work["indicator"], "flux": s.work["flux"], "ones": self._ones}
-        coupled = self._alpha_used is not None
+        coupled = self._void_fraction_used is not None
         for q in range(nsub):
             # with particles: the fluxes of the last projection (a_f u), and a moves to
             # its new value over the sub-steps
             a0 = a1 = None
             if coupled:
-                a0 = self._alpha_used + (s.alpha - self._alpha_used) * (q / nsub)
-                a1 = self._alpha_used + (s.alpha - self._alpha_used) * ((q + 1) / nsub)
+                a0 = self._void_fraction_used + (s.void_fraction - self._void_fraction_used) * (q / nsub)
+                a1 = self._void_fraction_used + (s.void_fraction - self._void_fraction_used) * ((q + 1) / nsub)
             self.water_outflow += self.free_surface.advect(
-                gr, s.F, s.vel, dt / nsub, work, self._alpha_face_used if coupled else None, a0, a1,
+                gr, s.F, s.vel, dt / nsub, work, self._void_fraction_face_used if coupled else None, a0, a1,
                 s.dvoid_dt * (dt / nsub) if coupled else None)
         self.vof_substeps += nsub
         c1 = _t.perf_counter()
         self._properties()
         if self.coupled:
-            self._alpha_face_used = tuple(a.copy() for a in s.alpha_face)
+            self._void_fraction_face_used = tuple(a.copy() for a in s.void_fraction_face)
         self._viscosity()
         c2 = _t.perf_counter()
         self._momentum(dt)

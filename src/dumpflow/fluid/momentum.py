@@ -73,9 +73,9 @@ def _pick(d, I, J, K):
 
 
 @njit
-def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists, areas, open_face, g_d,
+def predictor(params, d, vel, rho_face, void_fraction_face, void_fraction_mu, rho, widths, dists, areas, open_face, g_d,
               source, g, n, active, dt, out):
-    """u*_d on every open face of axis d (``mu_alpha`` = a (mu + mu_t) at cells [Pa s], ghosts filled)."""
+    """u*_d on every open face of axis d (``void_fraction_mu`` = a (mu + mu_t) at cells [Pa s], ghosts filled)."""
     nx, ny, nz = n
     gx, gy, gz = g
     U = vel[d]
@@ -112,8 +112,8 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists
                         # normal stress at the two cell centres, per unit mass of the face's volume:
                         # mu / max(rho_f, rho_cell) keeps a water cell from driving an air face at
                         # mu_water / rho_air (explicitly unstable)
-                        tau_hi = 2.0 * mu_alpha[I, J, K] / max(rf, rho[I, J, K]) * (u_up - u_f) / wd[fd]
-                        tau_lo = 2.0 * mu_alpha[lo] / max(rf, rho[lo]) * (u_f - u_dn) / wd[fd - 1]
+                        tau_hi = 2.0 * void_fraction_mu[I, J, K] / max(rf, rho[I, J, K]) * (u_up - u_f) / wd[fd]
+                        tau_lo = 2.0 * void_fraction_mu[lo] / max(rf, rho[lo]) * (u_f - u_dn) / wd[fd - 1]
                         visc += (tau_hi - tau_lo) / dd[fd]
                     else:
                         Ue = vel[e]
@@ -135,13 +135,13 @@ def predictor(params, d, vel, rho_face, alpha_face, mu_alpha, rho, widths, dists
                         vp, vm = cv_face_values(params, tp, tm, U[dn2], u_dn, u_f, u_up, U[up2])
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / we
                         # shear stress on the two edges bounding the control volume along e
-                        mu_p = edge_viscosity(mu_alpha[I, J, K], mu_alpha[lo], mu_alpha[hi_up], mu_alpha[lo_up],
+                        mu_p = edge_viscosity(void_fraction_mu[I, J, K], void_fraction_mu[lo], void_fraction_mu[hi_up], void_fraction_mu[lo_up],
                                               fe + 1 == g[e] + n[e])
-                        mu_m = edge_viscosity(mu_alpha[I, J, K], mu_alpha[lo], mu_alpha[dn], mu_alpha[lo_dn],
+                        mu_m = edge_viscosity(void_fraction_mu[I, J, K], void_fraction_mu[lo], void_fraction_mu[dn], void_fraction_mu[lo_dn],
                                               fe == g[e])
                         de = dists[e]
                         tau_p = mu_p * ((u_up - u_f) / de[fe + 1] + (Ue[hi_up] - Ue[lo_up]) / dd[fd])
                         tau_m = mu_m * ((u_f - u_dn) / de[fe] + (Ue[I, J, K] - Ue[lo]) / dd[fd])
                         visc += (tau_p - tau_m) / (we * rf)
-                ra = rf * alpha_face[I, J, K]
-                out[I, J, K] = u_f + dt * (-adv + visc / alpha_face[I, J, K] + g_d + source[I, J, K] / ra)
+                ra = rf * void_fraction_face[I, J, K]
+                out[I, J, K] = u_f + dt * (-adv + visc / void_fraction_face[I, J, K] + g_d + source[I, J, K] / ra)

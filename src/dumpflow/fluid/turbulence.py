@@ -47,7 +47,7 @@ class Laminar(BaseModel):
     """No turbulence model: mu_t = 0."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    model: Literal["laminar"] = "laminar"
+    type: Literal["laminar"] = "laminar"
 
     def initialise(self, state, grid):
         pass
@@ -55,7 +55,7 @@ class Laminar(BaseModel):
     def eddy_viscosity(self, state, grid, out):
         out[...] = 0.0
 
-    def wall_viscosity(self, state, grid, mu_alpha):
+    def wall_viscosity(self, state, grid, void_fraction_mu):
         pass
 
     def transport(self, state, grid, dt, scheme):
@@ -66,7 +66,7 @@ class KEpsilon(BaseModel):
     """Standard k-epsilon with log-law wall functions (SPEC §3)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
-    model: Literal["k-epsilon"] = "k-epsilon"
+    type: Literal["k-epsilon"] = "k-epsilon"
     C_mu: float = Field(0.09, gt=0)
     C_1: float = Field(1.44, gt=0)
     C_2: float = Field(1.92, gt=0)
@@ -92,8 +92,8 @@ class KEpsilon(BaseModel):
     def eddy_viscosity(self, state, grid, out):
         _mu_t(state.k, state.eps, state.F, state.water_density, self.C_mu, out)
 
-    def wall_viscosity(self, state, grid, mu_alpha):
-        _wall_ghosts(mu_alpha, state.k, state.mu, state.rho, state.alpha, np.array(grid.g), np.array(grid.n),
+    def wall_viscosity(self, state, grid, void_fraction_mu):
+        _wall_ghosts(void_fraction_mu, state.k, state.mu, state.rho, state.void_fraction, np.array(grid.g), np.array(grid.n),
                      grid.side_kind, grid.width[0], grid.width[1], grid.width[2], self.C_mu)
 
     def transport(self, state, grid, dt, scheme):
@@ -134,7 +134,7 @@ def log_law_wall(k, nu, y_p, C_mu):
 
 
 @njit
-def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu):
+def _wall_ghosts(void_fraction_mu, k, mu, rho, void_fraction, g, n, side_kind, w0, w1, w2, C_mu):
     """Ghost viscosities across no-slip sides so that the wall-edge average is rho nu_wall a [Pa s]."""
     widths = (w0, w1, w2)
     for d in range(3):
@@ -145,7 +145,7 @@ def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu)
                 continue
             c = g[d] if side == 0 else g[d] + n[d] - 1
             gh = c - 1 if side == 0 else c + 1
-            s = mu_alpha.shape
+            s = void_fraction_mu.shape
             r1 = s[1] if d == 0 else s[0]
             r2 = s[2] if d != 2 else s[1]
             for a in range(r1):
@@ -158,8 +158,8 @@ def _wall_ghosts(mu_alpha, k, mu, rho, alpha, g, n, side_kind, w0, w1, w2, C_mu)
                         P, Gh = (a, b, c), (a, b, gh)
                     nu = mu[P] / rho[P]
                     _, _, nu_w = log_law_wall(k[P], nu, 0.5 * widths[d][c], C_mu)
-                    mw = rho[P] * nu_w * alpha[P]
-                    mu_alpha[Gh] = max(2.0 * mw - mu_alpha[P], 0.0)
+                    mw = rho[P] * nu_w * void_fraction[P]
+                    void_fraction_mu[Gh] = max(2.0 * mw - void_fraction_mu[P], 0.0)
 
 
 @njit

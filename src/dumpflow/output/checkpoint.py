@@ -34,7 +34,9 @@ import numpy as np
 
 from ..errors import DumpflowError
 
-FORMAT = 1
+# 2: the state's names follow the model's (``void_fraction`` for ``alpha``, the models/ room): a
+# format-1 file would pour into attributes that no longer exist, so it is refused, not half-restored
+FORMAT = 2
 NAME = "checkpoint.npz"
 
 

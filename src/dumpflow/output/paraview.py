@@ -54,7 +54,7 @@ class ParaViewSeries:
             sl = gr.interior()
             vel = f.cell_velocity()
             cell = {"water_fraction": np.ascontiguousarray(s.F[sl]),
-                    "void_fraction": np.ascontiguousarray(s.alpha[sl]),
+                    "void_fraction": np.ascontiguousarray(s.void_fraction[sl]),
                     "pressure": np.ascontiguousarray(f.problem.p),
                     "velocity": tuple(np.ascontiguousarray(vel[..., d]) for d in range(3)),
                     "k": np.ascontiguousarray(s.k[sl]), "epsilon": np.ascontiguousarray(s.eps[sl])}

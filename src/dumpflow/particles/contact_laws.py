@@ -59,7 +59,7 @@ class LinearSpringDashpot(_Law):
     Defaults are the paper's constants for 5 mm glass beads.
     """
 
-    law: Literal["linear"] = "linear"
+    type: Literal["linear"] = "linear"
     k_n: float = Field(254.35, gt=0, description="normal spring stiffness [N/m]")
     k_s: float = Field(97.82, gt=0, description="tangential spring stiffness [N/m]")
     c_n: float = Field(0.46, ge=0, description="normal dashpot coefficient [N s/m]")
@@ -107,7 +107,7 @@ class HertzMindlin(_Law):
     """Hertz-Mindlin contact of one material, parametrised by its elastic
     constants, a coefficient of restitution and friction."""
 
-    law: Literal["hertz-mindlin"] = "hertz-mindlin"
+    type: Literal["hertz-mindlin"] = "hertz-mindlin"
     youngs_modulus: float = Field(..., gt=0, description="Young's modulus E [Pa]")
     poisson_ratio: float = Field(0.25, gt=-1.0, lt=0.5, description="Poisson ratio nu [-]")
     restitution: float = Field(0.9, gt=0, le=1.0, description="normal coefficient of restitution e [-]")

@@ -89,7 +89,7 @@ class NoRollingResistance(BaseModel):
     """Spheres roll without resistance (the paper)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
-    law: Literal["none"] = "none"
+    type: Literal["none"] = "none"
 
     @property
     def kernel(self):
@@ -103,7 +103,7 @@ class ConstantRollingTorque(BaseModel):
     """Rolling friction torque mu_r R* F_n against the relative rotation."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
-    law: Literal["constant-torque"] = "constant-torque"
+    type: Literal["constant-torque"] = "constant-torque"
     coefficient: float = Field(..., ge=0, description="rolling friction coefficient mu_r [-]")
 
     @property

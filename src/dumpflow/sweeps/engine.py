@@ -184,7 +184,7 @@ def _connect(scheduler: str | None, workers: int | None, n_todo: int, timeout: f
     import signal
     old = signal.signal(signal.SIGINT, signal.SIG_IGN) if _main_thread() else None
     try:
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                                silence_logs=logging.ERROR)
     finally:
         if old is not None:

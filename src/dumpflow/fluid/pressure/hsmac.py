@@ -20,7 +20,7 @@ from ..._numba import njit
 
 
 @njit
-def _sweeps(u0, u1, u2, p, diag, rho0, rho1, rho2, alpha0, alpha1, alpha2, area0, area1, area2,
+def _sweeps(u0, u1, u2, p, diag, rho0, rho1, rho2, void_fraction0, void_fraction1, void_fraction2, area0, area1, area2,
             pdist0, pdist1, pdist2, open0, open1, open2, dvoid_dt, volume, g, n, dt, omega, tol,
             max_sweeps):
     nx, ny, nz = n
@@ -35,12 +35,12 @@ def _sweeps(u0, u1, u2, p, diag, rho0, rho1, rho2, alpha0, alpha1, alpha2, area0
                     if dP == 0.0:
                         continue
                     I, J, K = i + gx, j + gy, k + gz
-                    R = (area0[I + 1, J, K] * alpha0[I + 1, J, K] * u0[I + 1, J, K]
-                         - area0[I, J, K] * alpha0[I, J, K] * u0[I, J, K]
-                         + area1[I, J + 1, K] * alpha1[I, J + 1, K] * u1[I, J + 1, K]
-                         - area1[I, J, K] * alpha1[I, J, K] * u1[I, J, K]
-                         + area2[I, J, K + 1] * alpha2[I, J, K + 1] * u2[I, J, K + 1]
-                         - area2[I, J, K] * alpha2[I, J, K] * u2[I, J, K]
+                    R = (area0[I + 1, J, K] * void_fraction0[I + 1, J, K] * u0[I + 1, J, K]
+                         - area0[I, J, K] * void_fraction0[I, J, K] * u0[I, J, K]
+                         + area1[I, J + 1, K] * void_fraction1[I, J + 1, K] * u1[I, J + 1, K]
+                         - area1[I, J, K] * void_fraction1[I, J, K] * u1[I, J, K]
+                         + area2[I, J, K + 1] * void_fraction2[I, J, K + 1] * u2[I, J, K + 1]
+                         - area2[I, J, K] * void_fraction2[I, J, K] * u2[I, J, K]
                          + volume[I, J, K] * dvoid_dt[I, J, K])
                     err = max(err, abs(R) * dt / volume[I, J, K])
                     dp = -omega * R / dP
@@ -75,10 +75,10 @@ class HSMAC:
     def __init__(self, tolerance=1e-8, max_iterations=20000, relaxation=1.8):
         self.tolerance, self.max_iterations, self.relaxation = tolerance, max_iterations, relaxation
 
-    def solve_velocity(self, problem, vel, rho_face, alpha_face, dvoid_dt, dt):
+    def solve_velocity(self, problem, vel, rho_face, void_fraction_face, dvoid_dt, dt):
         """Corrects ``vel`` in place and accumulates the pressure change in ``problem.p``."""
         gr = problem.grid
-        it, err = _sweeps(*vel, problem.p, problem.diag, *rho_face, *alpha_face, *gr.area, *gr.pdist,
+        it, err = _sweeps(*vel, problem.p, problem.diag, *rho_face, *void_fraction_face, *gr.area, *gr.pdist,
                           *gr.open_face, dvoid_dt, gr.volume, np.array(gr.g), np.array(gr.n), dt,
                           self.relaxation, self.tolerance, self.max_iterations)
         return int(it), float(err)

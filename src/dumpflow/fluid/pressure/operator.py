@@ -27,7 +27,7 @@ from ..._numba import njit
 
 
 @njit
-def assemble(rho_face0, rho_face1, rho_face2, alpha_face0, alpha_face1, alpha_face2,
+def assemble(rho_face0, rho_face1, rho_face2, void_fraction_face0, void_fraction_face1, void_fraction_face2,
              open0, open1, open2, area0, area1, area2, pdist0, pdist1, pdist2,
              g, n, dt, c0, c1, c2, diag):
     """Couplings ``c_d`` (compact faces) and ``diag`` (compact cells)."""
@@ -40,7 +40,7 @@ def assemble(rho_face0, rho_face1, rho_face2, alpha_face0, alpha_face1, alpha_fa
                 I, J, K = i + gx, j + gy, k + gz
                 c = 0.0
                 if open0[I, J, K] > 0.0:
-                    c = area0[I, J, K] * alpha_face0[I, J, K] * dt / (rho_face0[I, J, K] * pdist0[I])
+                    c = area0[I, J, K] * void_fraction_face0[I, J, K] * dt / (rho_face0[I, J, K] * pdist0[I])
                 if i > 0:
                     diag[i - 1, j, k] += c
                 if i < nx:
@@ -52,7 +52,7 @@ def assemble(rho_face0, rho_face1, rho_face2, alpha_face0, alpha_face1, alpha_fa
                 I, J, K = i + gx, j + gy, k + gz
                 c = 0.0
                 if open1[I, J, K] > 0.0:
-                    c = area1[I, J, K] * alpha_face1[I, J, K] * dt / (rho_face1[I, J, K] * pdist1[J])
+                    c = area1[I, J, K] * void_fraction_face1[I, J, K] * dt / (rho_face1[I, J, K] * pdist1[J])
                 if j > 0:
                     diag[i, j - 1, k] += c
                 if j < ny:
@@ -64,7 +64,7 @@ def assemble(rho_face0, rho_face1, rho_face2, alpha_face0, alpha_face1, alpha_fa
                 I, J, K = i + gx, j + gy, k + gz
                 c = 0.0
                 if open2[I, J, K] > 0.0:
-                    c = area2[I, J, K] * alpha_face2[I, J, K] * dt / (rho_face2[I, J, K] * pdist2[K])
+                    c = area2[I, J, K] * void_fraction_face2[I, J, K] * dt / (rho_face2[I, J, K] * pdist2[K])
                 if k > 0:
                     diag[i, j, k - 1] += c
                 if k < nz:
@@ -73,7 +73,7 @@ def assemble(rho_face0, rho_face1, rho_face2, alpha_face0, alpha_face1, alpha_fa
 
 
 @njit
-def volume_flux_divergence(u0, u1, u2, alpha_face0, alpha_face1, alpha_face2, area0, area1, area2,
+def volume_flux_divergence(u0, u1, u2, void_fraction_face0, void_fraction_face1, void_fraction_face2, area0, area1, area2,
                            dvoid_dt, volume, g, n, out):
     """out[P] = sum_f A_f a_f u_f + V_P d(a)/dt  [m^3/s] (compact cells)."""
     nx, ny, nz = n
@@ -82,12 +82,12 @@ def volume_flux_divergence(u0, u1, u2, alpha_face0, alpha_face1, alpha_face2, ar
         for j in range(ny):
             for k in range(nz):
                 I, J, K = i + gx, j + gy, k + gz
-                out[i, j, k] = (area0[I + 1, J, K] * alpha_face0[I + 1, J, K] * u0[I + 1, J, K]
-                                - area0[I, J, K] * alpha_face0[I, J, K] * u0[I, J, K]
-                                + area1[I, J + 1, K] * alpha_face1[I, J + 1, K] * u1[I, J + 1, K]
-                                - area1[I, J, K] * alpha_face1[I, J, K] * u1[I, J, K]
-                                + area2[I, J, K + 1] * alpha_face2[I, J, K + 1] * u2[I, J, K + 1]
-                                - area2[I, J, K] * alpha_face2[I, J, K] * u2[I, J, K]
+                out[i, j, k] = (area0[I + 1, J, K] * void_fraction_face0[I + 1, J, K] * u0[I + 1, J, K]
+                                - area0[I, J, K] * void_fraction_face0[I, J, K] * u0[I, J, K]
+                                + area1[I, J + 1, K] * void_fraction_face1[I, J + 1, K] * u1[I, J + 1, K]
+                                - area1[I, J, K] * void_fraction_face1[I, J, K] * u1[I, J, K]
+                                + area2[I, J, K + 1] * void_fraction_face2[I, J, K + 1] * u2[I, J, K + 1]
+                                - area2[I, J, K] * void_fraction_face2[I, J, K] * u2[I, J, K]
                                 + volume[I, J, K] * dvoid_dt[I, J, K])
 
 
@@ -130,15 +130,15 @@ class PressureProblem:
         self.div = np.zeros(n)
         self.p = np.zeros(n)
 
-    def assemble(self, rho_face, alpha_face, dt):
+    def assemble(self, rho_face, void_fraction_face, dt):
         gr = self.grid
-        assemble(*rho_face, *alpha_face, *gr.open_face, *gr.area, *gr.pdist,
+        assemble(*rho_face, *void_fraction_face, *gr.open_face, *gr.area, *gr.pdist,
                  np.array(gr.g), np.array(gr.n), dt, *self.coef, self.diag)
 
-    def divergence(self, vel, alpha_face, dvoid_dt, out=None):
+    def divergence(self, vel, void_fraction_face, dvoid_dt, out=None):
         gr = self.grid
         out = self.div if out is None else out
-        volume_flux_divergence(*vel, *alpha_face, *gr.area, dvoid_dt, gr.volume,
+        volume_flux_divergence(*vel, *void_fraction_face, *gr.area, dvoid_dt, gr.volume,
                                np.array(gr.g), np.array(gr.n), out)
         return out
 
