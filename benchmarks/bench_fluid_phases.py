@@ -43,7 +43,8 @@ def main():
     ap.add_argument("--turbulence", default="k-epsilon", choices=["laminar", "k-epsilon"])
     args = ap.parse_args()
     print(f"{'dim':>3} {'cells':>9} {'steps':>5} {'us/cell-step':>12}  " +
-          " ".join(f"{k:>12}" for k in ("free_surface", "properties", "momentum", "projection", "turbulence")) +
+          " ".join(f"{k:>12}" for k in ("time step", "free surface", "properties", "viscosity", "momentum",
+                                        "projection", "turbulence", "end of step")) +
           "  CG it/step")
     for dim in args.dims:
         prev = None

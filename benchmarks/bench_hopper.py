@@ -52,7 +52,7 @@ def main():
     tot = sum(ph.values())
     cells, steps = s["fluid_cells"], s["fluid_steps"]
     for k, v in sorted(ph.items(), key=lambda kv: -kv[1]):
-        print(f"  {k:<13} {v * cells * steps / 1e6:7.2f} s  {100 * v / tot:5.1f} %")
+        print(f"  {k:<14} {v * cells * steps / 1e6:7.2f} s  {100 * v / tot:5.1f} %")
 
 
 if __name__ == "__main__":

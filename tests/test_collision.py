@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from dumpflow.model import DEMModel
+from dumpflow.models import DEMModel
 from dumpflow.particles import LinearSpringDashpot, ParticleSet
 
 from .conftest import MASS, R, data_file, read_csv_comments

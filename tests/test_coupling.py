@@ -116,7 +116,7 @@ def test_implicit_drag_relaxes_a_bead_without_overshoot():
     """A bead in still water with gravity off, given 1 m/s: each DEM sub-step is
     v <- v / (1 + dt K/m), so after the step v = v0 / (1 + c)^n exactly, even at
     c = dt K / m = 5 where an explicit step would reverse the bead (1 - 5 < -1)."""
-    from dumpflow.model import DEMModel
+    from dumpflow.models import DEMModel
     from dumpflow.particles.particle_set import ParticleSet
     p = ParticleSet(np.array([[0.05, 0.05, 0.0]]), 0.0025, 2500.0, vel=np.array([[1.0, 0.0, 0.0]]))
     dem = DEMModel(p, [], gravity=(0, 0, 0), dimension=2, domain=((0, 0, 0), (0.1, 0.1, 0)))

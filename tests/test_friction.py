@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from dumpflow.model import DEMModel
+from dumpflow.models import DEMModel
 from dumpflow.particles import LinearSpringDashpot, ParticleSet, PlaneWall
 
 from .conftest import MASS, R

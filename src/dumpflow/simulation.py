@@ -22,6 +22,7 @@ from .diagnostics.contacts import contact_stats
 from .diagnostics.deposit import deposit_metrics
 from .diagnostics.probes import build_probes, merge_summary
 from .errors import DumpflowError, SimulationDiverged
+from .models.contract import callback
 from .output.files import write_csv, write_json, write_toml
 from .progress import Progress
 
@@ -71,12 +72,17 @@ class Simulation:
 
     @property
     def dem(self):
-        """The DEM part of the model (the model itself when it is DEM only)."""
-        return getattr(self.model, "dem", self.model) if self.has_particles else None
+        """The DEM part of the model (``models.contract``), or None."""
+        return self.model.dem
 
     @property
     def fluid(self):
-        return getattr(self.model, "fluid", self.model) if self.has_fluid else None
+        return self.model.fluid
+
+    @property
+    def markers(self):
+        """The markers of the pictures (an end-of-step callback of the model), or None."""
+        return callback(self.model, "markers")
 
     def settle(self) -> dict:
         """Let the inserted particles come to rest (DEM only: before release the
@@ -352,13 +358,12 @@ class Simulation:
             "vof_substeps": m.vof_substeps,
             "pressure_solver": m.pressure.name, "pressure_iterations_mean": m.solve_iterations / steps,
             "cell_steps_per_s": cells * m.steps / self.step_wall_time if self.step_wall_time else None,
-            "phase_us_per_cell_step": {k: 1e6 * v / (cells * steps) for k, v in m.phase_time.items()},
+            "phase_us_per_cell_step": {k: 1e6 * v / (cells * steps) for k, v in self.model.phase_time.items()},
             "water_volume_initial_m3": m.initial_water_volume,
             "water_redistributed_m3": getattr(m.free_surface, "redistributed", 0.0),
         })
         if self.has_particles:
             c = self.model
-            s["phase_us_per_cell_step"].update({k: 1e6 * v / (cells * steps) for k, v in c.phase_time.items()})
             s.update({"dem_substeps_per_fluid_step": c.dem_substeps / steps,
                       "void_fraction_min": float(m.state.void_fraction[m.grid.interior()].min()),
                       "cells_raised_to_void_fraction_min": int(c.void_fraction_raised),
@@ -461,8 +466,8 @@ def take_snapshot(sim) -> dict:
         snap["water_fraction"] = f.water_fraction()[:, :, k].copy()
         snap["velocity"] = f.cell_velocity()[:, :, k, :2].copy()
         snap["x_faces"], snap["y_faces"] = f.grid.faces[0].copy(), f.grid.faces[1].copy()
-        if f.markers is not None:
-            snap["markers"] = f.markers.pos[:, :2].copy()
+        if sim.markers is not None:
+            snap["markers"] = sim.markers.pos[:, :2].copy()
     if sim.has_particles:
         p = sim.dem.particles
         snap["particles"] = p.pos[:, :2].copy()

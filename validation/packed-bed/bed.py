@@ -9,8 +9,8 @@ import numpy as np
 
 from dumpflow.case.build import build_fluid
 from dumpflow.case.loading import validate_case
-from dumpflow.coupling.coupler import CoupledModel
-from dumpflow.model import DEMModel
+from dumpflow.models import CoupledModel
+from dumpflow.models import DEMModel
 from dumpflow.particles.particle_set import ParticleSet
 
 D = 0.005

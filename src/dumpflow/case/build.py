@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import DumpflowError
-from ..model import DEMModel
+from ..models.dem import DEMModel
 from ..particles.insertion import random_fill
 from ..particles.particle_set import ParticleSet
 from ..particles.walls import wall_arrays
@@ -87,7 +87,7 @@ def build_grid(case):
 def build_fluid(case):
     """The FluidModel of a case (the same constructor the Python API calls)."""
     from ..fluid.initial import initial_water_fraction
-    from ..fluid.model import FluidModel
+    from ..models.fluid import FluidModel
     f = case.fluid
     grid = build_grid(case)
     F = initial_water_fraction(f.water, grid)
@@ -102,8 +102,7 @@ def build_model(case: Case, particles: ParticleSet | None = None):
     m = _build_model(case, particles)
     if case.fluid is not None and case.output.markers > 0:
         from ..diagnostics.markers import Markers
-        fl = getattr(m, "fluid", m)
-        fl.markers = Markers(fl, case.output.markers)
+        m.on_step_end.append(Markers(m.fluid, case.output.markers))      # carried after every step
     return m
 
 
@@ -113,7 +112,7 @@ def _build_model(case: Case, particles: ParticleSet | None = None):
     dem = build_dem(case, particles)
     if case.fluid is None:
         return dem
-    from ..coupling.coupler import CoupledModel
+    from ..models.coupled import CoupledModel
     c = case.coupling
     p = dem.particles
     try:

@@ -7,7 +7,7 @@ with cells of 2-3 diameters a bead crossing a face would switch a cell's solid
 fraction by a whole bead at once (a 10-30 % jump in the paper's 2D tank), and
 the pressure equation sees that jump as a source d(a)/dt; CIC makes a(t)
 continuous and keeps it within [1 - packing, 1] as long as cells are at least
-~1.5 d (``coupler.check_cell_size``).
+~1.5 d (``check_cell_size``).
 
 What a particle stands for decides the measure, one rule per object:
 
@@ -33,6 +33,7 @@ import math
 import numpy as np
 
 from .._numba import njit
+from ..errors import DumpflowError
 from .interpolation import inside, point_weights
 
 KAWAGUCHI = 2.0 / math.sqrt(math.pi * math.sqrt(3.0))
@@ -106,3 +107,13 @@ class Kawaguchi(Slab):
     def convert(self, e):
         s = np.maximum(1.0 - e, 0.0)
         return 1.0 - KAWAGUCHI * s ** 1.5
+
+
+def check_cell_size(grid, diameter: float, min_diameters: float) -> None:
+    h = min(float(np.diff(f).min()) for f, a in zip(grid.faces, grid.active) if a)
+    if h < min_diameters * diameter:
+        raise DumpflowError(
+            f"fluid cells of {h:.4g} m are smaller than {min_diameters:g} particle diameters "
+            f"({min_diameters * diameter:.4g} m): the cloud-in-cell void fraction needs cells of at least "
+            f"~1.5 d to stay bounded; coarsen fluid.grid (e.g. cell_size = {2 * diameter:.3g}) or lower "
+            f"coupling.min_cell_diameters knowingly")

@@ -63,6 +63,12 @@ class Markers:
         self._args = (*(np.ascontiguousarray(c) for c in gr.centres), *(np.ascontiguousarray(f) for f in gr.faces),
                       np.array(gr.g), gr.flat_z)
 
+    name = "markers"
+
+    def __call__(self, model, dt):
+        """The end-of-step callback (``models.contract``): carried by the fluid over the step."""
+        self.advect(model.fluid, dt)
+
     def advect(self, fluid, dt):
         use_threads_for(len(self.pos))
         advect_markers(self.pos, dt, *fluid.state.vel, *self._args)

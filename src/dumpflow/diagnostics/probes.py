@@ -29,10 +29,11 @@ class ParticleProbe(Probe):
     columns = ["kinetic_energy_J", "max_speed_m_s", "n_contacts", "max_overlap_rel", "n_particles_lost"]
 
     def sample(self, model):
-        p = model.particles
+        dem = model.dem
+        p = dem.particles
         live = p.mobile & p.active
         speed = float(np.sqrt((p.vel[live] ** 2).sum(axis=1)).max()) if live.any() else 0.0
-        nc, overlap, _ = contact_stats(p.arrays(), model.neighbors, model.wall_arrays)
+        nc, overlap, _ = contact_stats(p.arrays(), dem.neighbors, dem.wall_arrays)
         return [p.kinetic_energy(), speed, int(nc), float(overlap), int(p.lost.sum())]
 
     def summarise(self, t, values, model):
@@ -50,7 +51,7 @@ class ContactExtentProbe(Probe):
         self.x0, self.fraction = float(x0), float(fraction)
 
     def sample(self, model):
-        p = model.particles
+        p = model.dem.particles
         live = p.mobile & p.active
         f = np.sqrt((p.contact_force[live] ** 2).sum(axis=1))
         if len(f) == 0 or f.max() <= 0:
@@ -72,7 +73,7 @@ class CloudProbe(Probe):
         self.y_release = float(y_release)
 
     def sample(self, model):
-        p = model.particles
+        p = model.dem.particles
         live = p.mobile & p.active & (p.pos[:, 1] < self.y_release)
         if live.sum() < 2:
             return [self.y_release, 0.0, 0.0, 0.0]
@@ -80,7 +81,7 @@ class CloudProbe(Probe):
         lo, hi = np.percentile(x, [5, 95])
         front = float(p.pos[live, 1].min() - p.radius[live].min())
         f = model.fluid
-        a_p = getattr(model, "void_fraction_particles", None)
+        a_p = model.void_fraction_particles         # a coupled model's: the probe needs both phases
         up, upmax = 0.0, 0.0
         if a_p is not None:
             cloud = (a_p < 0.95) & (f.water_fraction() > 0.5)
@@ -97,9 +98,10 @@ class WaterProbe(Probe):
                "fluid_dt_s", "pressure_iterations"]
 
     def sample(self, model):
-        v = model.water_volume()
-        return [v, model.water_outflow, model.water_volume_error(), model.max_speed(), model.dt,
-                model.last_solve[0]]
+        f = model.fluid
+        # the model's own water volume: a coupled model counts the particles' volume out
+        return [model.water_volume(), f.water_outflow, model.water_volume_error(), f.max_speed(), model.dt,
+                f.last_solve[0]]
 
     def summarise(self, t, values, model):
         err = values[:, 2]
@@ -116,7 +118,7 @@ class GaugeProbe(Probe):
         self.columns = [f"gauge_{name}_m"]
 
     def sample(self, model):
-        return [column_level(model, self.x, self.z)]
+        return [column_level(model.fluid, self.x, self.z)]
 
     def summarise(self, t, values, model):
         i = int(np.argmax(values[:, 0]))
@@ -135,8 +137,9 @@ class DamBreakProbe(Probe):
         self.a, self.h = float(column_width), float(column_height)
 
     def sample(self, model):
-        x0 = float(model.grid.faces[0][0])
-        return [front_position(model) - x0, leading_edge(model) - x0, column_level(model, x0 + 1e-12, None)]
+        f = model.fluid
+        x0 = float(f.grid.faces[0][0])
+        return [front_position(f) - x0, leading_edge(f) - x0, column_level(f, x0 + 1e-12, None)]
 
     def summarise(self, t, values, model):
         return {"column_width_m": self.a, "column_height_m": self.h,

@@ -62,8 +62,8 @@ class ParaViewSeries:
             name = self.folder / f"fields_{i:05d}.vtr"
             _atomic_evtk(gridToVTK, name, ".vtr", x, y, z, cellData=cell)
             self.frames["fields"].append((t, name.name))
-            if f.markers is not None:
-                m = f.markers.pos
+            if sim.markers is not None:
+                m = sim.markers.pos
                 name = self.folder / f"markers_{i:05d}.vtu"
                 _atomic_evtk(pointsToVTK, name, ".vtu", *(np.ascontiguousarray(m[:, d]) for d in range(3)),
                              data={"id": np.arange(len(m), dtype=np.float64)})

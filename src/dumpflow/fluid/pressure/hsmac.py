@@ -75,6 +75,14 @@ class HSMAC:
     def __init__(self, tolerance=1e-8, max_iterations=20000, relaxation=1.8):
         self.tolerance, self.max_iterations, self.relaxation = tolerance, max_iterations, relaxation
 
+    def project(self, problem, state, dt, singular=False):
+        """The projection phase: u = u* corrected by last step's pressure, then swept until
+        div(a u) = -da/dt; returns (iterations, residual)."""
+        for d in range(3):
+            state.vel[d][...] = state.ustar[d]
+        problem.correct(state.vel, state.rho_face, dt)          # start from last step's pressure
+        return self.solve_velocity(problem, state.vel, state.rho_face, state.void_fraction_face, state.dvoid_dt, dt)
+
     def solve_velocity(self, problem, vel, rho_face, void_fraction_face, dvoid_dt, dt):
         """Corrects ``vel`` in place and accumulates the pressure change in ``problem.p``."""
         gr = problem.grid

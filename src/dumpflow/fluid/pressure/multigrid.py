@@ -317,6 +317,27 @@ class MultigridPCG:
         self.tolerance, self.max_iterations, self.coarse_sweeps = tolerance, max_iterations, coarse_sweeps
         self.smoothing, self.coarse_scale = smoothing, coarse_scale
         self.h = None
+        self._p_prev, self._dt_prev = None, 0.0      # the first guess: last two pressures
+
+    def project(self, problem, state, dt, singular=False):
+        """The projection phase: the pressure whose gradient makes div(a u) = -da/dt from u*, and
+        u corrected by it; returns (iterations, residual)."""
+        pb, s = problem, state
+        pb.divergence(s.ustar, s.void_fraction_face, s.dvoid_dt, out=pb.rhs)
+        pb.rhs *= -1.0
+        # first guess: last pressure extrapolated linearly in time
+        if self._p_prev is not None and self._dt_prev > 0:
+            p_now = pb.p.copy()
+            pb.p += (pb.p - self._p_prev) * (dt / self._dt_prev)
+            self._p_prev = p_now
+        else:
+            self._p_prev = pb.p.copy()
+        self._dt_prev = dt
+        it, err = self.solve(pb, dt, singular)
+        for d in range(3):
+            s.vel[d][...] = s.ustar[d]
+        pb.correct(s.vel, s.rho_face, dt)
+        return it, err
 
     def solve(self, problem, dt, singular=False):
         """Fills ``problem.p`` (warm-started from its current values); returns (iterations, residual)."""

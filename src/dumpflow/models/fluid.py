@@ -1,18 +1,22 @@
-"""FluidModel: the liquid phase assembled from its parts, and its time step.
+"""FluidModel: the liquid phase assembled from its parts, and its step as named phases.
 
-One fluid step, written out once as named phases:
+One fluid step, in order (``FluidModel.phases``, run and timed by ``contract.Phases``):
 
-    1. time step      adaptive: advective CFL, viscous and gravity-wave limits, a maximum
-    2. free surface   water fraction carried by u^n (``free_surface``)
-    3. properties     mixture density and viscosity at cells and faces (``properties``)
-    4. viscosity      a (mu + mu_t), wall functions in the ghosts (``turbulence``)
-    5. momentum       predictor u* with gravity and the coupling source (``momentum``)
-    6. projection     pressure so that div(a u) = -da/dt, velocity corrected (``pressure``)
-    7. turbulence     k and epsilon transported with u^(n+1)
-    8. checks         NaN or a velocity past ``v_max`` stops the run with when and where
+    time step      adaptive: advective CFL, viscous and gravity-wave limits, a maximum,
+                   and the limits earlier phases set (a coupled model's)
+    free surface   water fraction carried by u^n (``fluid.free_surface``)
+    properties     mixture density and viscosity at cells and faces (``fluid.properties``)
+    viscosity      a (mu + mu_t), wall functions in the ghosts (``fluid.turbulence``)
+    momentum       predictor u* with gravity and the coupling source (``fluid.momentum``)
+    projection     pressure so that div(a u) = -da/dt, velocity corrected (the solver's own
+                   ``project``: multigrid-PCG or HSMAC)
+    turbulence     k and epsilon transported with u^(n+1)
+    end of step    the clock; NaN or a velocity past ``v_max`` stops the run with when and
+                   where; the ``on_step_end`` callbacks
 
-The coupling of the later issue fills ``void_fraction``, ``dvoid_dt`` and
-``source`` (zero here: no particles) and calls the same step.
+What the particles change in the water comes in through one input object, ``coupling``:
+``NoCoupling`` (void fraction 1, no volume source; the fluid-only runs) or the
+``VoidFractionInput`` a coupled model gives it.  The fluid does not know which it holds.
 """
 from __future__ import annotations
 
@@ -21,42 +25,67 @@ import math
 import numpy as np
 
 from ..errors import SimulationDiverged
+from ..fluid.advection import Upwind
+from ..fluid.free_surface import THINCVOF
+from ..fluid.momentum import predictor
+from ..fluid.pressure import MultigridPCG, PressureProblem
+from ..fluid.properties import Fluids, face_average, face_density, mixture_cells
+from ..fluid.state import FluidState
+from ..fluid.timestep import first_bad_face, max_courant_rate, max_kinematic_viscosity, water_depth
+from ..fluid.turbulence import Laminar
 from ..grid import fill_scalar_ghosts, fill_velocity_ghosts, fill_water_ghosts
-from .advection import Upwind
-from .free_surface import THINCVOF
-from .momentum import predictor
-from .pressure import HSMAC, MultigridPCG, PressureProblem
-from .properties import Fluids, face_average, face_density, mixture_cells
-from .turbulence import Laminar
-from .timestep import first_bad_face, max_courant_rate, max_kinematic_viscosity, water_depth
+from .contract import PhasedModel, Phases, StepContext, end_of_step_callbacks
 
 
-class FluidState:
-    """Arrays of the liquid phase on a grid (padded, see ``grid.py``)."""
+class NoCoupling:
+    """The fluid's input when there are no particles: void fraction 1 everywhere, no source."""
 
-    def __init__(self, grid, gravity):
-        self.grid = grid
-        self.gravity = np.asarray(gravity, np.float64)
-        self.gravity_magnitude = float(np.linalg.norm(self.gravity))
-        self.vel = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
-        self.ustar = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
-        self.source = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
-        self.rho_face = tuple(np.ones(grid.face_shape(d)) for d in range(3))
-        self.void_fraction_face = tuple(np.ones(grid.face_shape(d)) for d in range(3))
-        self.F = grid.cells(0.0)
-        self.void_fraction = grid.cells(1.0)
-        self.dvoid_dt = grid.cells(0.0)
-        self.rho = grid.cells(1.0)
-        self.mu = grid.cells(0.0)
-        self.mu_t = grid.cells(0.0)
-        self.void_fraction_mu = grid.cells(0.0)
-        self.k = grid.cells(0.0)
-        self.eps = grid.cells(1.0)
-        self.work = {name: grid.cells(0.0) for name in ("adv_k", "adv_e", "s2", "k_new", "e_new", "indicator")}
-        self.work["flux"] = tuple(np.zeros(grid.face_shape(d)) for d in range(3))
+    def free_surface_arguments(self, state, q: int, nsub: int, dt: float):
+        """(face void fraction of the last projection, void fraction at the sub-step's start and
+        end, volume source over it) for the free surface; None: the water alone."""
+        return None, None, None, None
+
+    def after_properties(self, state) -> None:
+        pass
 
 
-class FluidModel:
+class VoidFractionInput:
+    """The void fraction a coupled model sets for the coming step.
+
+    ``start``: the void fraction of the water the cells hold now (set by ``set``); the
+    free surface carries a F from it to ``state.void_fraction`` over the sub-steps, with the
+    fluxes of the last projection (``face``, saved after the properties phase)."""
+
+    def __init__(self):
+        self.start = None
+        self.face = None
+
+    def set(self, state, grid, start, end, rate) -> None:
+        """The void fraction over the coming step (compact cells): ``start`` the one of the water
+        the cells hold now, ``end`` after the step, ``rate`` = the volume source d(a)/dt of the
+        projection [1/s]."""
+        sl = grid.interior()
+        g, n = np.array(grid.g), np.array(grid.n)
+        if self.start is None:
+            self.start = state.void_fraction.copy()
+        self.start[sl] = start
+        state.void_fraction[sl] = end
+        state.dvoid_dt[sl] = rate
+        fill_scalar_ghosts(self.start, g, n)
+        fill_scalar_ghosts(state.void_fraction, g, n)
+
+    def free_surface_arguments(self, state, q: int, nsub: int, dt: float):
+        if self.start is None:                      # before the first step that moved a particle
+            return None, None, None, None
+        a0 = self.start + (state.void_fraction - self.start) * (q / nsub)
+        a1 = self.start + (state.void_fraction - self.start) * ((q + 1) / nsub)
+        return self.face, a0, a1, state.dvoid_dt * (dt / nsub)
+
+    def after_properties(self, state) -> None:
+        self.face = tuple(a.copy() for a in state.void_fraction_face)
+
+
+class FluidModel(PhasedModel):
     """Water and air on a staggered grid with a VOF surface.
 
     Parameters: ``grid`` (Grid), ``water_fraction`` (compact cells, from
@@ -71,7 +100,7 @@ class FluidModel:
 
     def __init__(self, grid, water_fraction, fluids=None, gravity=(0.0, -9.81, 0.0), advection=None,
                  pressure=None, free_surface=None, turbulence=None, cfl=0.9, vof_courant=0.45, max_dt=0.01,
-                 v_max=50.0, inflow_velocity=0.0):
+                 v_max=50.0, inflow_velocity=0.0, coupling=None):
         self.grid = grid
         self.fluids = fluids or Fluids()
         self.advection = advection or Upwind()
@@ -96,7 +125,6 @@ class FluidModel:
         self._g, self._n = np.array(grid.g), np.array(grid.n)
         fill_water_ghosts(s.F, self._g, self._n, grid.side_kind)
         self.problem = PressureProblem(grid)
-        self._p_prev, self._dt_prev = None, 0.0
         self.singular = not any(k == 2 for k in grid.side_kind)      # no open side: p up to a constant
         self.turbulence.initialise(s, grid)
         self._scheme = self.advection.params()
@@ -104,16 +132,18 @@ class FluidModel:
         self.steps = 0
         self.dt = 0.0
         self._dt_free = 0.0          # the last step before clipping to an output time
-        self.external_limits: dict = {}   # limits set by a coupled model, by name [s]
-        self.markers = None               # diagnostics.markers.Markers, for the pictures
-        self.coupled = False              # set by a coupled model: the void fraction varies
-        self._void_fraction_used = None
-        self._void_fraction_face_used = None
+        self.coupling = coupling if coupling is not None else NoCoupling()   # what the particles change
+        self.on_step_end: list = []
         self._ones = tuple(np.ones(grid.face_shape(d)) for d in range(3)) + (grid.cells(1.0),)
         self.dt_limited_by = ""
         self.last_solve = (0, 0.0)
         self.solve_iterations = 0
-        self.phase_time = {k: 0.0 for k in ("free_surface", "properties", "momentum", "projection", "turbulence")}
+        self.physics = Phases((("free surface", self._free_surface), ("properties", self._properties_phase),
+                               ("viscosity", self._viscosity_phase), ("momentum", self._momentum_phase),
+                               ("projection", self._projection_phase), ("turbulence", self._turbulence)))
+        self.step_phases = Phases((("time step", self._time_step),) + self.physics.items
+                                  + (("end of step", self._end_of_step),))
+        self.phase_time = {name: 0.0 for name in self.step_phases.names}
         gr = grid
         h = [gr.width[d][gr.g[d]:gr.g[d] + gr.n[d]] for d in range(3) if gr.active[d]]
         self._inv_h2_sum = sum(float((1.0 / hh ** 2).max()) for hh in h)
@@ -122,6 +152,15 @@ class FluidModel:
         self._properties()
         self.initial_water_volume = self.water_volume()
         self.water_outflow = 0.0      # water that left through open sides [m^3]
+
+    # -- the contract (models.contract) -------------------------------------------------
+    @property
+    def fluid(self):
+        return self
+
+    @property
+    def dem(self):
+        return None
 
     # -- diagnostics ------------------------------------------------------------------
     def water_volume(self) -> float:
@@ -155,7 +194,7 @@ class FluidModel:
         return float(np.sqrt((self.cell_velocity() ** 2).sum(axis=-1)).max())
 
     # -- phases -----------------------------------------------------------------------
-    def _choose_dt(self, t_limit: float) -> float:
+    def _choose_dt(self, t_limit: float, external: dict) -> float:
         """The largest step the limits allow (each named, so the run can say what limits it)."""
         gr, s = self.grid, self.state
         limits = {"max_dt": self.max_dt}
@@ -169,7 +208,7 @@ class FluidModel:
         if s.gravity_magnitude > 0:
             depth = max(water_depth(s.F, gr.width[1], self._g, self._n), self._h_min)
             limits["gravity wave"] = self.cfl * self._h_min_horizontal / math.sqrt(s.gravity_magnitude * depth)
-        limits.update(self.external_limits)
+        limits.update(external)
         if self._dt_free > 0:
             limits["growth"] = 1.2 * self._dt_free
         name = min(limits, key=limits.get)
@@ -213,26 +252,7 @@ class FluidModel:
     def _projection(self, dt):
         s, pb = self.state, self.problem
         pb.assemble(s.rho_face, s.void_fraction_face, dt)
-        if isinstance(self.pressure, HSMAC):
-            for d in range(3):
-                s.vel[d][...] = s.ustar[d]
-            pb.correct(s.vel, s.rho_face, dt)          # start from last step's pressure
-            it, err = self.pressure.solve_velocity(pb, s.vel, s.rho_face, s.void_fraction_face, s.dvoid_dt, dt)
-        else:
-            pb.divergence(s.ustar, s.void_fraction_face, s.dvoid_dt, out=pb.rhs)
-            pb.rhs *= -1.0
-            # first guess: last pressure extrapolated linearly in time
-            if self._p_prev is not None and self._dt_prev > 0:
-                p_now = pb.p.copy()
-                pb.p += (pb.p - self._p_prev) * (dt / self._dt_prev)
-                self._p_prev = p_now
-            else:
-                self._p_prev = pb.p.copy()
-            self._dt_prev = dt
-            it, err = self.pressure.solve(pb, dt, self.singular)
-            for d in range(3):
-                s.vel[d][...] = s.ustar[d]
-            pb.correct(s.vel, s.rho_face, dt)
+        it, err = self.pressure.project(pb, s, dt, self.singular)
         self.last_solve = (it, err)
         self.solve_iterations += it
         if not err <= self.pressure.tolerance:
@@ -256,76 +276,46 @@ class FluidModel:
                 f"{'xyz'[d]} = {v:.4g} m/s at {tuple(round(w, 5) for w in where)} m "
                 f"(limit fluid.v_max = {self.v_max:g} m/s); lower fluid.cfl or fluid.max_dt")
 
-    # -- the coupling's input ------------------------------------------------------------
-    def set_void_fraction(self, start, end, rate) -> None:
-        """The void fraction over the coming step (compact cells): ``start`` the one of the
-        water the cells hold now, ``end`` after the step, ``rate`` = the volume source
-        d(a)/dt of the projection [1/s].  The free surface carries a F from start to end."""
-        s, sl = self.state, self.grid.interior()
-        if self._void_fraction_used is None:
-            self._void_fraction_used = s.void_fraction.copy()
-        self._void_fraction_used[sl] = start
-        s.void_fraction[sl] = end
-        s.dvoid_dt[sl] = rate
-        fill_scalar_ghosts(self._void_fraction_used, self._g, self._n)
-        fill_scalar_ghosts(s.void_fraction, self._g, self._n)
+    # -- the phases (each ``phase(ctx)``) --------------------------------------------------
+    def _time_step(self, ctx: StepContext) -> None:
+        ctx.dt = self._choose_dt(ctx.t_limit, ctx.limits)
 
-    # -- the step ---------------------------------------------------------------------
-    def step(self, t_limit: float = math.inf) -> float:
-        """One fluid step, no later than ``t_limit``; returns its dt [s]."""
-        dt = self.choose_dt(t_limit)
-        self.advance_step(dt)
-        return dt
-
-    def choose_dt(self, t_limit: float = math.inf) -> float:
-        """Phase 1: the step [s] the limits allow, no later than ``t_limit``."""
-        return self._choose_dt(t_limit)
-
-    def advance_step(self, dt: float) -> None:
-        """Phases 2-8 over a step ``dt`` [s] chosen by ``choose_dt``."""
-        import time as _t
-        s, gr = self.state, self.grid
-        c0 = _t.perf_counter()
-        nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))
+    def _free_surface(self, ctx: StepContext) -> None:
+        s, gr, dt = self.state, self.grid, ctx.dt
+        nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))     # per-axis Courant <= vof_courant
         work = {"indicator": s.work["indicator"], "flux": s.work["flux"], "ones": self._ones}
-        coupled = self._void_fraction_used is not None
         for q in range(nsub):
-            # with particles: the fluxes of the last projection (a_f u), and a moves to
-            # its new value over the sub-steps
-            a0 = a1 = None
-            if coupled:
-                a0 = self._void_fraction_used + (s.void_fraction - self._void_fraction_used) * (q / nsub)
-                a1 = self._void_fraction_used + (s.void_fraction - self._void_fraction_used) * ((q + 1) / nsub)
-            self.water_outflow += self.free_surface.advect(
-                gr, s.F, s.vel, dt / nsub, work, self._void_fraction_face_used if coupled else None, a0, a1,
-                s.dvoid_dt * (dt / nsub) if coupled else None)
+            # with particles: the fluxes of the last projection (a_f u), and a moves to its new
+            # value over the sub-steps (``VoidFractionInput``)
+            face, a0, a1, source = self.coupling.free_surface_arguments(s, q, nsub, dt)
+            self.water_outflow += self.free_surface.advect(gr, s.F, s.vel, dt / nsub, work, face, a0, a1, source)
         self.vof_substeps += nsub
-        c1 = _t.perf_counter()
+
+    def _properties_phase(self, ctx: StepContext) -> None:
         self._properties()
-        if self.coupled:
-            self._void_fraction_face_used = tuple(a.copy() for a in s.void_fraction_face)
+        self.coupling.after_properties(self.state)
+
+    def _viscosity_phase(self, ctx: StepContext) -> None:
         self._viscosity()
-        c2 = _t.perf_counter()
-        self._momentum(dt)
-        c3 = _t.perf_counter()
-        self._projection(dt)
-        c4 = _t.perf_counter()
-        self._fill_velocity_ghosts(s.vel)
-        self.turbulence.transport(s, gr, dt, self._scheme)
-        c5 = _t.perf_counter()
-        pt = self.phase_time
-        pt["free_surface"] += c1 - c0
-        pt["properties"] += c2 - c1
-        pt["momentum"] += c3 - c2
-        pt["projection"] += c4 - c3
-        pt["turbulence"] += c5 - c4
+
+    def _momentum_phase(self, ctx: StepContext) -> None:
+        self._momentum(ctx.dt)
+
+    def _projection_phase(self, ctx: StepContext) -> None:
+        self._projection(ctx.dt)
+
+    def _turbulence(self, ctx: StepContext) -> None:
+        self._fill_velocity_ghosts(self.state.vel)
+        self.turbulence.transport(self.state, self.grid, ctx.dt, self._scheme)
+
+    def _end_of_step(self, ctx: StepContext) -> None:
+        """The clock and the checks; the callbacks of a fluid-only run (a coupled model runs its own)."""
+        self.close_step(ctx.dt)
+        end_of_step_callbacks(self, ctx.dt)
+
+    def close_step(self, dt: float) -> None:
         self.time += dt
         self.steps += 1
         self.dt = dt
         self._check()
-        if self.markers is not None:
-            self.markers.advect(self, dt)
 
-    def advance_to(self, t: float) -> None:
-        while self.time < t - 1e-12:
-            self.step(t)

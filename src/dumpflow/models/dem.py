@@ -1,23 +1,26 @@
-"""The model: one object assembled from parts.
+"""DEMModel: the solid phase assembled from its parts.
 
-``DEMModel`` holds the particle set, walls, contact and rolling laws and the
-state of the neighbour lists, and advances the solid phase by the named
-phases of ``particles/stepper.py``.  The coupled model of the later issues
-wraps it and adds the fluid phases around its sub-steps.
+It holds the particle set, walls, contact and rolling laws and the state of
+the neighbour lists.  Its step is one phase, ``dem steps``: n DEM steps in one
+compiled call (``particles.stepper.advance``, whose loop runs the DEM's own
+named phases: neighbour lists, contacts, forces, integration), so that no
+Python runs between DEM steps.  It keeps the contract of ``models.contract``;
+``CoupledModel`` runs its ``step(n)`` as the sub-steps of a fluid step.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ._numba import use_threads_for
-from .errors import DumpflowError, SimulationDiverged
-from .particles.contact_laws import LinearSpringDashpot
-from .particles.neighbors import CellGrid, empty_neighbor_list
-from .particles.stepper import advance
-from .particles.tangential import NoRollingResistance
-from .particles.timestep import dem_time_step_limit
-from .particles.walls import wall_arrays
-from .particles.integrator import motion_masks
+from .._numba import use_threads_for
+from ..errors import DumpflowError, SimulationDiverged
+from ..particles.contact_laws import LinearSpringDashpot
+from ..particles.integrator import motion_masks
+from ..particles.neighbors import CellGrid, empty_neighbor_list
+from ..particles.stepper import advance
+from ..particles.tangential import NoRollingResistance
+from ..particles.timestep import dem_time_step_limit
+from ..particles.walls import wall_arrays
+from .contract import end_of_step_callbacks
 
 
 class DEMModel:
@@ -72,6 +75,21 @@ class DEMModel:
         self.time = 0.0
         self.steps = 0
         self.rebuilds = 1
+        self.on_step_end: list = []
+        self.phase_time = {"dem steps": 0.0}
+
+    # -- the contract (models.contract) -------------------------------------------------
+    @property
+    def dem(self):
+        return self
+
+    @property
+    def fluid(self):
+        return None
+
+    @property
+    def phases(self) -> tuple:
+        return ("dem steps",)
 
     # -- walls that open (the hopper gate) --------------------------------------
     def set_walls_enabled(self, name: str, enabled: bool) -> int:
@@ -81,10 +99,15 @@ class DEMModel:
 
     # -- the step ------------------------------------------------------------------
     def advance_to(self, t: float) -> None:
-        """DEM steps up to time t [s] (to the nearest step)."""
+        """DEM steps up to time t [s] (to the nearest step), then the end-of-step callbacks."""
+        import time as _time
+        t0 = _time.perf_counter()
         self.step(max(0, int(round((t - self.time) / self.dt))))
+        self.phase_time["dem steps"] += _time.perf_counter() - t0
+        end_of_step_callbacks(self, self.dt)
 
     def step(self, nsteps: int) -> None:
+        """``nsteps`` DEM steps of ``dt`` in one compiled call."""
         p = self.particles
         use_threads_for(len(p))
         nl, done, rebuilds, _, bad = advance(

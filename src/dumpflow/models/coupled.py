@@ -1,24 +1,30 @@
 """CoupledModel: the particles and the water, two ways (SPEC §2-3).
 
-One coupled step, in order, as named phases:
+One coupled step, written once (``CoupledModel.step_phases``), in order:
 
-    1. exchange        at the particles' positions x^n: the water's velocity, pressure
-                       gradient and water fraction at each particle, its drag coefficient
-                       K_p (``exchange.fluid_at_particles``), frozen over the step
-    2. time step       the fluid's limits and the coupling's (bead Courant number, the
-                       explicit reaction's relaxation, void-fraction change): one dt
-    3. DEM sub-steps   n = ceil(dt / dt_DEM_max) steps of dt / n, drag implicit in each
-                       (``particles.integrator``), pressure-gradient force held; each
-                       bead adds up the drag impulse it received
-       (no longer than the user's dem.dt when the case sets one)
-    4. void fraction   a^(n+1) from x^(n+1) (``void_fraction``) and the volume source
-                       F (a^(n+1) - a^n) / dt, the change the projection must see over
-                       this very step (not last step's)
-    5. reaction        -J_p / dt on the faces that gave u_f (``exchange.spread_reaction``):
-                       the fluid loses exactly what the beads gained
-    6. fluid step      free surface, properties, momentum (the reaction its source),
-                       projection with div(a u) = -da/dt, turbulence
-                       (``fluid.model.FluidModel.advance_step``)
+    exchange        at the particles' positions x^n: the water's velocity, pressure
+                    gradient and water fraction at each particle, its drag coefficient
+                    K_p (``coupling.exchange.fluid_at_particles``), frozen over the step;
+                    the coupling's time-step limits
+    time step       the fluid's limits and the coupling's (bead Courant number, the
+                    explicit reaction's relaxation, void-fraction change): one dt
+    dem sub-steps   n = ceil(dt / dt_DEM_max) steps of dt / n in one compiled call, drag
+                    implicit in each (``particles.integrator``), pressure-gradient force
+                    held; each bead adds up the drag impulse it received (no sub-step
+                    longer than the user's dem.dt when the case sets one)
+    void fraction   a^(n+1) from x^(n+1) (``coupling.void_fraction``) and the volume source
+                    F (a^(n+1) - a^n) / dt, the change the projection must see over this
+                    very step (not last step's), handed to the fluid's ``VoidFractionInput``
+    reaction        -J_p / dt on the faces that gave u_f (``coupling.exchange.spread_reaction``):
+                    the fluid loses exactly what the beads gained
+    free surface, properties, viscosity, momentum (the reaction its source), projection
+    (div(a u) = -da/dt), turbulence: the fluid's own phases (``models.fluid``)
+    end of step     the clocks, the fluid's checks, the ``on_step_end`` callbacks
+
+Why this order and not "void fraction first" (the order drafted before the coupling was
+made consistent): the drag is implicit over the DEM sub-steps, so the void fraction and
+the reaction can only be known after them, and the projection must see the void fraction
+change of this step.
 
 The fluid step sets the pace (its adaptive dt), the DEM fills it.  The
 step's limits are stability margins: with the drag implicit on the beads no
@@ -33,15 +39,17 @@ import time as _time
 
 import numpy as np
 
-from ..errors import DumpflowError
+from ..coupling.drag import DiFelice
+from ..coupling.exchange import fluid_at_particles, pressure_gradient, spread_reaction
+from ..coupling.interpolation import cic_grid
+from ..coupling.void_fraction import Slab, Volume, check_cell_size, spread_solid
 from ..grid import fill_scalar_ghosts
-from .drag import DiFelice
-from .exchange import fluid_at_particles, pressure_gradient, spread_reaction
-from .interpolation import cic_grid
-from .void_fraction import Slab, Volume, spread_solid
+from ..errors import DumpflowError
+from .contract import PhasedModel, Phases, StepContext, end_of_step_callbacks
+from .fluid import VoidFractionInput
 
 
-class CoupledModel:
+class CoupledModel(PhasedModel):
     """A DEMModel and a FluidModel joined by a drag law.
 
     ``drag``: DiFelice (default) | ErgunWenYu | SchillerNaumann; ``representation``: what a
@@ -100,29 +108,24 @@ class CoupledModel:
         self.dem_substeps = 0
         self.dt = 0.0
         self.limit_steps: dict[str, int] = {}   # how many steps each limit set
-        self.phase_time = {"exchange": 0.0, "dem": 0.0, "void_fraction": 0.0, "reaction": 0.0}
+        self.on_step_end: list = []
+        fluid.coupling = VoidFractionInput()
+        self.step_phases = Phases((("exchange", self._exchange), ("time step", self._time_step),
+                                   ("dem sub-steps", self._dem_substeps), ("void fraction", self._void_fraction),
+                                   ("reaction", self._reaction)) + fluid.physics.items
+                                  + (("end of step", self._end_of_step),))
+        self.phase_time = {name: 0.0 for name in self.step_phases.names}
         self.update_void_fraction(0.0)
-        fluid.coupled = True
         self.initial_water_volume = self.water_volume()
 
-    # -- what the simulation needs of a model ----------------------------------
+    # -- the contract (models.contract) -------------------------------------------------
     @property
     def particles(self):
         return self.dem.particles
 
     @property
-    def neighbors(self):
-        return self.dem.neighbors
-
-    @property
-    def wall_arrays(self):
-        return self.dem.wall_arrays
-
-    def __getattr__(self, name):
-        # the fluid's diagnostics (water_volume, max_speed, grid, dt, ...) are the model's
-        if name in ("dem", "fluid"):
-            raise AttributeError(name)
-        return getattr(self.fluid, name)
+    def grid(self):
+        return self.fluid.grid
 
     # -- phases -----------------------------------------------------------------------
     def update_void_fraction(self, dt: float) -> None:
@@ -153,7 +156,7 @@ class CoupledModel:
             s.void_fraction[sl] = end
             fill_scalar_ghosts(s.void_fraction, self._g, self._n)
             return
-        self.fluid.set_void_fraction(s.void_fraction[sl].copy(), end, F * (a - prev) / dt)
+        self.fluid.coupling.set(s, gr, s.void_fraction[sl].copy(), end, F * (a - prev) / dt)
 
     def exchange(self) -> dict:
         """Phase 1: the fluid at every particle (frozen over the step); returns the coupling's
@@ -197,39 +200,36 @@ class CoupledModel:
                                           p.mobile, p.active, dt, tuple(gr.open_face), self.cic, self.face_volume,
                                           s.source)
 
-    def step(self, t_limit: float = math.inf) -> float:
-        clock = _time.perf_counter
-        pt = self.phase_time
-        c0 = clock()
-        self.fluid.external_limits = self.exchange()
-        c1 = clock()
-        dt = self.fluid.choose_dt(t_limit)
+    # -- the phases (each ``phase(ctx)``) --------------------------------------------------
+    def _exchange(self, ctx: StepContext) -> None:
+        ctx.limits.update(self.exchange())
+
+    def _time_step(self, ctx: StepContext) -> None:
+        self.fluid._time_step(ctx)
         name = self.fluid.dt_limited_by.replace(" (output time)", "")
         self.limit_steps[name] = self.limit_steps.get(name, 0) + 1
+
+    def _dem_substeps(self, ctx: StepContext) -> None:
         # DEM sub-steps of at most dem.dt (the user's, or the stable limit): a whole number per fluid step
-        n = max(1, math.ceil(dt / self.dem.dt_max * (1 - 1e-12)))
-        self.dem.dt = dt / n
+        n = max(1, math.ceil(ctx.dt / self.dem.dt_max * (1 - 1e-12)))
+        self.dem.dt = ctx.dt / n
         self.dem.step(n)
-        c2 = clock()
-        self.update_void_fraction(dt)
-        c3 = clock()
-        self.reaction(dt)
-        c4 = clock()
-        self.fluid.advance_step(dt)
-        pt["exchange"] += c1 - c0
-        pt["dem"] += c2 - c1
-        pt["void_fraction"] += c3 - c2
-        pt["reaction"] += c4 - c3
         self.dem_substeps += n
+
+    def _void_fraction(self, ctx: StepContext) -> None:
+        self.update_void_fraction(ctx.dt)
+
+    def _reaction(self, ctx: StepContext) -> None:
+        self.reaction(ctx.dt)
+
+    def _end_of_step(self, ctx: StepContext) -> None:
+        self.fluid.close_step(ctx.dt)
         self.time = self.fluid.time
         self.dem.time = self.time
-        self.dt = dt
+        self.dt = ctx.dt
         self.steps += 1
-        return dt
+        end_of_step_callbacks(self, ctx.dt)
 
-    def advance_to(self, t: float) -> None:
-        while self.time < t - 1e-12:
-            self.step(t)
 
     def water_volume_error(self) -> float:
         """(V + outflow - V0) / V0 of the water itself [-]."""
@@ -242,13 +242,3 @@ class CoupledModel:
         sl = gr.interior()
         s = self.fluid.state
         return float((s.F[sl] * s.void_fraction[sl] * gr.volume[sl] * (~gr.solid)).sum())
-
-
-def check_cell_size(grid, diameter: float, min_diameters: float) -> None:
-    h = min(float(np.diff(f).min()) for f, a in zip(grid.faces, grid.active) if a)
-    if h < min_diameters * diameter:
-        raise DumpflowError(
-            f"fluid cells of {h:.4g} m are smaller than {min_diameters:g} particle diameters "
-            f"({min_diameters * diameter:.4g} m): the cloud-in-cell void fraction needs cells of at least "
-            f"~1.5 d to stay bounded; coarsen fluid.grid (e.g. cell_size = {2 * diameter:.3g}) or lower "
-            f"coupling.min_cell_diameters knowingly")
