@@ -176,10 +176,10 @@ def test_hopper_water_fraction_stays_in_bounds_while_the_beads_enter():
     a F between the void fractions of one water content: it reached 1.44 when the step's
     start took the last step's F), and the water is conserved to 1e-3."""
     from dumpflow.case import build_model, load_case
-    from dumpflow.simulation import Simulation
+    from dumpflow.case.build import build_simulation
     case = load_case("hopper", ["settle.max_time=0.2", "time.end=0.28", "output.markers=0"])
     m = build_model(case)
-    Simulation(case, m, None, progress=False).settle()
+    build_simulation(case, None, progress=False, model=m).settle()
     f = m.fluid
     sl = f.grid.interior()
     worst_hi, worst_lo, wet_beads = 0.0, 0.0, 0

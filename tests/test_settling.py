@@ -2,13 +2,13 @@
 import numpy as np
 
 from dumpflow.case import build_model, load_case
-from dumpflow.simulation import Simulation
+from dumpflow.case.build import build_simulation
 
 
 def test_hopper_pack_comes_to_rest_inside_the_hopper(tmp_path):
     case = load_case("hopper-dem", ["time.end=0.02"])
     model = build_model(case)
-    sim = Simulation(case, model, None, progress=False)
+    sim = build_simulation(case, None, progress=False, model=model)
     info = sim.settle()
     p = model.particles
     mob = p.mobile
@@ -28,7 +28,7 @@ def test_settle_box_small_keeps_every_bead_in_the_box():
     case = load_case("settle-box", ["particles.count=400", "time.end=0.25",
                                     "particles.insertion.upper=[0.2, 0.05, 0.13]"])
     model = build_model(case)
-    Simulation(case, model, None, progress=False).run()
+    build_simulation(case, None, progress=False, model=model).run()
     p = model.particles
     assert p.lost.sum() == 0
     lo = p.pos - p.radius[:, None]

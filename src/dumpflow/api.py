@@ -5,7 +5,6 @@ from pathlib import Path
 
 from .case import build_model, load_case
 from .case.schema import Case
-from .simulation import Simulation
 
 
 def run(case: str | Path | Case | None = None, out: str | Path | None = None,
@@ -17,7 +16,8 @@ def run(case: str | Path | Case | None = None, out: str | Path | None = None,
     refused unless ``force`` (which replaces it).
     """
     c = case if isinstance(case, Case) else load_case(case, overrides)
-    sim = Simulation(c, build_model(c), out, progress=progress, force=force)
+    from .case.build import build_simulation
+    sim = build_simulation(c, out, progress=progress, force=force)
     return sim.run()
 
 

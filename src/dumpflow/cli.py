@@ -152,9 +152,10 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_resume(args) -> int:
-    from .simulation import Interrupted, Simulation
-    sim = Simulation.resume(args.dir, args.overrides, progress=not args.no_progress)
-    print(f"[dumpflow] {sim.case.name}: resuming at t = {sim.model.time:.6g} s to {sim.case.time.end:g} s "
+    from .case.build import resume_simulation
+    from .simulation import Interrupted
+    sim = resume_simulation(args.dir, args.overrides, progress=not args.no_progress)
+    print(f"[dumpflow] {sim.info.name}: resuming at t = {sim.model.time:.6g} s to {sim.stop_time:g} s "
           f"in {args.dir}", file=sys.stderr)
     try:
         s = sim.run(resume=True)
@@ -176,8 +177,9 @@ def _interrupted_message(sim, out) -> str:
 
 
 def _cmd_plot(args) -> int:
+    from .case.loading import load_case
     from .plotting.redraw import redraw
-    written = redraw(Path(args.dir))
+    written = redraw(Path(args.dir), load_case)
     print(f"{len(written)} figures in {Path(args.dir) / 'figures'}/")
     return 0
 
@@ -270,7 +272,8 @@ def _print_cost(d) -> int:
 
 def _cmd_run(args) -> int:
     from .case import build_model, load_case
-    from .simulation import Interrupted, Simulation
+    from .case.build import build_simulation
+    from .simulation import Interrupted
     case = load_case(args.case, args.overrides)
     out = Path(args.out) if args.out else Path("runs") / case.name
     try:
@@ -317,7 +320,7 @@ def _cmd_run(args) -> int:
     if late:
         print(f"[dumpflow] note: output.snapshot_times / contact_force_times {late} s are after time.end and "
               f"will not be drawn", file=sys.stderr)
-    sim = Simulation(case, model, out, progress=not args.no_progress, force=args.force)
+    sim = build_simulation(case, out, progress=not args.no_progress, force=args.force, model=model)
     try:
         s = sim.run()
     except Interrupted:

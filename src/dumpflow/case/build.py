@@ -137,3 +137,110 @@ def build_dem(case: Case, particles: ParticleSet | None = None) -> DEMModel:
                     dimension=case.dimension, domain=(case.domain.lower, case.domain.upper),
                     dt=None if d.dt == "auto" else float(d.dt), skin=d.skin, safety=d.safety,
                     steps_per_contact=d.steps_per_contact, v_ref=d.v_ref, v_max=d.v_max)
+
+
+# -- the run: probes, writers, the stages (what a Simulation is made of) -----------------------
+def build_probes(case: Case, model) -> list:
+    """What the time series records and the summary sums up (``diagnostics.probes``)."""
+    from ..diagnostics import probes as pr
+    out: list = []
+    if case.particles is not None:
+        out.append(pr.ParticleProbe())
+        if "contact_extent" in case.metrics:
+            out.append(pr.ContactExtentProbe())
+        if "cloud" in case.metrics and case.fluid is not None:
+            out.append(pr.CloudProbe(case.fluid_box()[1][1]))
+    if case.fluid is not None:
+        out.append(pr.WaterProbe())
+        if case.dam_break is not None:
+            out.append(pr.DamBreakProbe(case.dam_break.column_width, case.dam_break.column_height))
+        for g in case.all_gauges():
+            out.append(pr.GaugeProbe(g.name, g.x, g.z))
+    if case.particles is not None:          # the end-of-run metrics: probes without columns
+        lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
+        if "bed" in case.metrics:
+            ext = hi - lo
+            out.append(pr.BedProbe(lo[1], ext[0] * ext[2], case.dimension))     # the x-z cross-section [m^2]
+        if "terminal_velocity" in case.metrics:
+            out.append(pr.TerminalVelocityProbe())
+        if "deposit" in case.metrics and case.deposit is not None:
+            d, p = case.deposit, model.dem.particles
+            diam = 2.0 * float(p.radius[p.mobile].max())
+            top = d.max_y if d.max_y is not None else (case.fluid_box()[1][1] if case.fluid else hi[1])
+            out.append(pr.DepositProbe(d.floor_y, top, d.bin_width or diam, d.min_thickness or diam, (lo[0], hi[0])))
+    return out
+
+
+def build_writers(case: Case, model, out) -> list:
+    """Every output of the run, each with its schedule (``simulation.writers``)."""
+    from ..simulation import schedule as sc
+    from ..simulation import writers as wr
+    end, o = case.time.end, case.output
+    writers = [wr.TimeseriesWriter(build_probes(case, model), sc.every(case.time.output_interval, end,
+                                                                       last_at_end=True))]
+    shots = sc.listed(set(o.snapshot_times) | set(o.contact_force_times), end)
+    if shots:
+        writers.append(wr.SnapshotWriter(shots))
+    if out is None:                          # records only: no files, no ParaView, no animation
+        return writers
+    pv = o.paraview_interval if o.paraview_interval is not None else 10 * case.time.output_interval
+    if sc.every(pv, end):                    # none when the interval is past half the run
+        writers.append(wr.ParaViewWriter(sc.every(pv, end)))
+    if o.animation_interval > 0:
+        writers.append(wr.FrameWriter(sc.every(o.animation_interval, end)))
+    if o.checkpoint_interval > 0:
+        writers.append(wr.CheckpointWriter(o.checkpoint_interval))
+    if o.figures:
+        writers.append(wr.FiguresWriter(case))
+    return writers
+
+
+def build_simulation(case: Case, out=None, progress=None, force: bool = False, model=None):
+    """The Simulation of a case: its model (or ``model``), writers, stages and what its outputs
+    say of it; ``out`` None writes nothing."""
+    from ..simulation import RunInfo, Settle, Simulation
+    m = model if model is not None else build_model(case)
+    settle = None
+    if case.particles is not None and case.settle.enabled:
+        s = case.settle
+        settle = Settle(s.max_time, s.kinetic_energy_ratio, tuple(s.release_walls))
+    info = RunInfo(case.name, case.dimension, case.model_dump(mode="json"))
+    return Simulation(m, case.time.end, build_writers(case, m, out), out=out, info=info, settle=settle,
+                      progress=progress, force=force)
+
+
+def resume_simulation(out, overrides=None, progress=None):
+    """The Simulation that continues the run in ``out`` from its checkpoint (``overrides`` may
+    change time.* and output.* only).  The model is built again from ``out``/case.toml and the
+    checkpoint's state poured into it; everything is written into ``out``, wherever the run
+    first was."""
+    import copy
+    from pathlib import Path
+    from .._version import __version__
+    from ..output import checkpoint
+    from ..output.files import write_toml
+    from .loading import apply_overrides, read_case_dict, validate_case
+    out = Path(out)
+    if not out.is_dir():
+        raise DumpflowError(f"resume: '{out}' is not a folder")
+    if not (out / "case.toml").exists():
+        raise DumpflowError(f"resume: '{out}' has no case.toml: it is not a dumpflow run folder")
+    data, _ = read_case_dict(str(out / "case.toml"))
+    saved = validate_case(data, str(out / "case.toml"))
+    manifest, arrays = checkpoint.load(out, saved.model_dump(mode="json"), __version__)
+    for item in overrides or []:
+        key = item.split("=", 1)[0].strip()
+        if not (key.startswith("time.") or key.startswith("output.")):
+            raise DumpflowError(f"resume --set {key}: only time.* and output.* may change when a run continues")
+    case = validate_case(apply_overrides(copy.deepcopy(data), overrides or []), str(out / "case.toml"))
+    if case.time.end < manifest["time_s"] - 1e-12:
+        raise DumpflowError(f"resume: time.end = {case.time.end:g} s is before the checkpoint "
+                            f"(t = {manifest['time_s']:.6g} s)")
+    sim = build_simulation(case, out, progress, model=build_model(saved))
+    # the checkpoint was written with the saved case's writers: its records pour into theirs
+    fresh = build_simulation(saved, out, progress, model=sim.model)
+    state = checkpoint.restore(fresh.checkpoint_state(), manifest["tree"], arrays)
+    sim.load_state(state)
+    if case.time.end != saved.time.end:
+        write_toml(out / "case.toml", case.model_dump(mode="json"))
+    return sim

@@ -2,14 +2,19 @@
 
 A probe names its ``columns`` of timeseries.csv (units in the names),
 ``sample``s them from the model and gives its entries of summary.json from
-the whole series (``summarise``).  The simulation only loops over probes, so
-a new measurement is a new probe, not an edit of the run loop.
+the whole series (``summarise``: the times, its own columns, the model at the
+end, and every column of the table by name).  The simulation only loops over
+probes, so a new measurement is a new probe, not an edit of the run loop.  The
+end-of-run metrics (bed height, deposit, terminal velocity) are probes without
+columns.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .bed import bed_height, solid_fraction
 from .contacts import contact_stats
+from .deposit import deposit_metrics
 from .free_surface import column_level, front_position, leading_edge
 
 
@@ -17,10 +22,67 @@ class Probe:
     columns: list[str] = []
 
     def sample(self, model) -> list:
-        raise NotImplementedError
+        return []
 
-    def summarise(self, t: np.ndarray, values: np.ndarray, model) -> dict:
+    def summarise(self, t: np.ndarray, values: np.ndarray, model, table: dict) -> dict:
         return {}
+
+
+def _settled(model):
+    """(positions, radii, velocities) of the mobile particles still in the domain."""
+    p = model.dem.particles
+    live = p.mobile & p.active
+    return p.pos[live], p.radius[live], p.vel[live]
+
+
+class BedProbe(Probe):
+    """The settled bed at the end: its height h99 above ``floor_y`` [m] and, in 3D, its
+    solid fraction over the cross-section ``area`` [m^2] (``diagnostics.bed``)."""
+
+    def __init__(self, floor_y: float, area: float, dimension: int):
+        self.floor_y, self.area, self.dimension = float(floor_y), float(area), int(dimension)
+
+    def summarise(self, t, values, model, table):
+        pos, r, _ = _settled(model)
+        if not len(pos):
+            return {}
+        y = pos[:, 1] - self.floor_y
+        h = bed_height(y, r)
+        return {"bed_height_m": h,
+                "solid_fraction": solid_fraction(y, r, self.area, h) if self.dimension == 3 else None}
+
+
+class TerminalVelocityProbe(Probe):
+    """The settling speed at the end [m/s], and how steady the fastest speed was over the
+    last tenth of the run (relative spread of the ``max_speed_m_s`` column)."""
+
+    def summarise(self, t, values, model, table):
+        _, _, vel = _settled(model)
+        if not len(vel):
+            return {}
+        sp = table["max_speed_m_s"]
+        tail = sp[int(0.9 * len(sp)):]
+        return {"terminal_velocity_m_s": float(-vel[:, 1].mean()),
+                "terminal_velocity_spread_rel": float((tail.max() - tail.min()) / max(tail.mean(), 1e-12))
+                if len(tail) else None}
+
+
+class DepositProbe(Probe):
+    """The deposit at the end (``diagnostics.deposit``) of the particles below ``top`` [m]:
+    width, span90, height; ``bin_width`` and ``min_thickness`` [m], ``x_range`` the domain's."""
+
+    def __init__(self, floor_y, top, bin_width, min_thickness, x_range):
+        self.floor_y, self.top = float(floor_y), float(top)
+        self.bin_width, self.min_thickness = float(bin_width), float(min_thickness)
+        self.x_range = tuple(x_range)
+
+    def summarise(self, t, values, model, table):
+        pos, r, _ = _settled(model)
+        if not len(pos):
+            return {}
+        dep = pos[:, 1] <= self.top
+        return {"deposit": deposit_metrics(pos[dep, 0], pos[dep, 1], r[dep], self.floor_y, self.bin_width,
+                                           self.min_thickness, self.x_range)}
 
 
 class ParticleProbe(Probe):
@@ -36,7 +98,7 @@ class ParticleProbe(Probe):
         nc, overlap, _ = contact_stats(p.arrays(), dem.neighbors, dem.wall_arrays)
         return [p.kinetic_energy(), speed, int(nc), float(overlap), int(p.lost.sum())]
 
-    def summarise(self, t, values, model):
+    def summarise(self, t, values, model, table):
         return {"kinetic_energy_J": float(values[-1, 0]), "max_overlap_rel": float(values[-1, 3])}
 
 
@@ -103,7 +165,7 @@ class WaterProbe(Probe):
         return [model.water_volume(), f.water_outflow, model.water_volume_error(), f.max_speed(), model.dt,
                 f.last_solve[0]]
 
-    def summarise(self, t, values, model):
+    def summarise(self, t, values, model, table):
         err = values[:, 2]
         return {"water_volume_rel_error": float(np.abs(err).max()) if len(err) else None,
                 "water_volume_m3": float(values[-1, 0]), "water_outflow_m3": float(values[-1, 1]),
@@ -120,7 +182,7 @@ class GaugeProbe(Probe):
     def sample(self, model):
         return [column_level(model.fluid, self.x, self.z)]
 
-    def summarise(self, t, values, model):
+    def summarise(self, t, values, model, table):
         i = int(np.argmax(values[:, 0]))
         return {"gauges": {self.name: {"x_m": self.x, "max_level_m": float(values[i, 0]),
                                        "t_of_max_s": float(t[i])}}}
@@ -141,26 +203,9 @@ class DamBreakProbe(Probe):
         x0 = float(f.grid.faces[0][0])
         return [front_position(f) - x0, leading_edge(f) - x0, column_level(f, x0 + 1e-12, None)]
 
-    def summarise(self, t, values, model):
+    def summarise(self, t, values, model, table):
         return {"column_width_m": self.a, "column_height_m": self.h,
                 "front_final_x_m": float(values[-1, 0])}
-
-
-def build_probes(case, model) -> list[Probe]:
-    probes: list[Probe] = []
-    if case.particles is not None:
-        probes.append(ParticleProbe())
-        if "contact_extent" in case.metrics:
-            probes.append(ContactExtentProbe())
-        if "cloud" in case.metrics and case.fluid is not None:
-            probes.append(CloudProbe(case.fluid_box()[1][1]))
-    if case.fluid is not None:
-        probes.append(WaterProbe())
-        if case.dam_break is not None:
-            probes.append(DamBreakProbe(case.dam_break.column_width, case.dam_break.column_height))
-        for g in case.all_gauges():
-            probes.append(GaugeProbe(g.name, g.x, g.z))
-    return probes
 
 
 def merge_summary(into: dict, extra: dict) -> None:

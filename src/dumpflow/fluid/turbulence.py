@@ -38,6 +38,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from .._numba import njit
+from ..grid import NO_SLIP
 
 KAPPA, E_LOG, YPLUS_LAM = 0.41, 9.8, 11.06
 K_MIN, EPS_MIN = 1e-12, 1e-14
@@ -141,7 +142,7 @@ def _wall_ghosts(void_fraction_mu, k, mu, rho, void_fraction, g, n, side_kind, w
         if g[d] == 0:
             continue
         for side in range(2):
-            if side_kind[2 * d + side] != 0:
+            if side_kind[2 * d + side] != NO_SLIP:
                 continue
             c = g[d] if side == 0 else g[d] + n[d] - 1
             gh = c - 1 if side == 0 else c + 1
@@ -246,7 +247,7 @@ def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, u0, u1, u2, a0, a1, a2,
                     ws = w0 if ax == 0 else (w1 if ax == 1 else w2)
                     for side in range(2):
                         edge = g[ax] if side == 0 else g[ax] + n[ax] - 1
-                        if c == edge and side_kind[2 * ax + side] == 0:
+                        if c == edge and side_kind[2 * ax + side] == NO_SLIP:
                             y = 0.5 * ws[c]
                             if wall_y == 0.0 or y < wall_y:
                                 wall_y = y

@@ -33,7 +33,7 @@ from ..fluid.properties import Fluids, face_average, face_density, mixture_cells
 from ..fluid.state import FluidState
 from ..fluid.timestep import first_bad_face, max_courant_rate, max_kinematic_viscosity, water_depth
 from ..fluid.turbulence import Laminar
-from ..grid import fill_scalar_ghosts, fill_velocity_ghosts, fill_water_ghosts
+from ..grid import INLET, OPEN, fill_scalar_ghosts, fill_velocity_ghosts, fill_water_ghosts
 from .contract import PhasedModel, Phases, StepContext, end_of_step_callbacks
 
 
@@ -116,7 +116,7 @@ class FluidModel(PhasedModel):
         s.water_density = float(self.fluids.water_density)
         # inlet faces hold the inflow velocity, normal and into the domain
         for side in range(6):
-            if grid.side_kind[side] == 3:
+            if grid.side_kind[side] == INLET:
                 d = side // 2
                 sl = list(grid.interior_faces(d))
                 sl[d] = grid.g[d] if side % 2 == 0 else grid.g[d] + grid.n[d]
@@ -125,7 +125,7 @@ class FluidModel(PhasedModel):
         self._g, self._n = np.array(grid.g), np.array(grid.n)
         fill_water_ghosts(s.F, self._g, self._n, grid.side_kind)
         self.problem = PressureProblem(grid)
-        self.singular = not any(k == 2 for k in grid.side_kind)      # no open side: p up to a constant
+        self.singular = not any(k == OPEN for k in grid.side_kind)   # no open side: p up to a constant
         self.turbulence.initialise(s, grid)
         self._scheme = self.advection.params()
         self.time = 0.0

@@ -45,8 +45,8 @@ def _read_rows(path: Path):
     return header, rows
 
 
-def redraw(folder: Path) -> list[Path]:
-    from ..case.loading import load_case
+def redraw(folder: Path, load_case) -> list[Path]:
+    """Every figure of the run in ``folder`` again; ``load_case(path)`` reads its case.toml."""
     from .figures import write_figures
     folder = Path(folder)
     if not folder.is_dir():

@@ -16,10 +16,10 @@ def run_member(name: str, case_table: dict, source: str, folder: str, threads: i
     """Run one member into ``folder`` (replacing an unfinished run there) and return
     {name, status, message, wall_time_s, summary}."""
     from .._numba import request_threads
-    from ..case import build_model
     from ..case.loading import validate_case
     from ..errors import DumpflowError, SimulationDiverged
-    from ..simulation import Interrupted, Simulation
+    from ..case.build import build_simulation
+    from ..simulation import Interrupted
 
     start = time.perf_counter()
     record = {"name": name, "status": "failed", "message": "", "summary": None}
@@ -35,7 +35,7 @@ def run_member(name: str, case_table: dict, source: str, folder: str, threads: i
         try:
             request_threads(threads)
             case = validate_case(case_table, source)
-            sim = Simulation(case, build_model(case), out, progress=False, force=True)
+            sim = build_simulation(case, out, progress=False, force=True)
             record["summary"] = sim.run()
             record["status"] = record["summary"].get("status", "completed")
         except SimulationDiverged as e:

@@ -1,0 +1,236 @@
+"""Writers: every output of a run, each with its schedule.
+
+A writer has ``times`` (exact instants, ``schedule``) and three moments: ``start`` (the start
+of the main stage, t = 0; not on resume), ``write`` (at each of its times) and ``finish`` (the
+end, however the run ended: its files).  What it has recorded so far is its ``records``, which a
+checkpoint keeps and a resume gives back (``load``).  The simulation steps to the union of the
+writers' times and calls the writers whose instant it is; a new output is a new writer, built
+where the case is read (``case.build``), not an edit of the run loop.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..output.files import toml_text, write_csv, write_npz
+
+
+class Writer:
+    name = "writer"
+    times: tuple = ()
+
+    def start(self, sim) -> None:
+        pass
+
+    def write(self, sim) -> None:
+        pass
+
+    def finish(self, sim) -> None:
+        pass
+
+    def records(self):
+        return None
+
+    def load(self, records) -> None:
+        pass
+
+
+class TimeseriesWriter(Writer):
+    """``timeseries.csv`` (one row per output time: t and every probe's columns) and, at the
+    end, ``history.h5`` (the same with units, the summary and the case)."""
+
+    name = "timeseries"
+
+    def __init__(self, probes, times):
+        self.probes, self.times = list(probes), tuple(times)
+        self.header = ["t_s"] + [c for pr in self.probes for c in pr.columns]
+        self.rows: list[list] = []
+
+    def row(self, model) -> list:
+        return [model.time] + [v for pr in self.probes for v in pr.sample(model)]
+
+    def start(self, sim):
+        self.rows = [self.row(sim.model)]
+
+    def write(self, sim):
+        self.rows.append(self.row(sim.model))
+        if sim.out is not None and len(self.rows) % 10 == 0:       # a long run's table grows on disk
+            self.write_csv(sim)
+
+    def write_csv(self, sim):
+        write_csv(sim.out / "timeseries.csv", self.header, self.rows)
+
+    def table(self, model) -> tuple:
+        """(times, {column: values}) of the rows so far (one row of now if there is none)."""
+        rows = np.array(self.rows if self.rows else [self.row(model)], dtype=float)
+        return rows[:, 0], {c: rows[:, i] for i, c in enumerate(self.header)}
+
+    def finish(self, sim):
+        self.write_csv(sim)
+
+    def write_history(self, sim, summary):
+        try:
+            from ..output.history import write_history
+        except ImportError:          # h5py is a dependency; a broken install still keeps the CSV
+            return
+        write_history(sim.out / "history.h5", self.header, self.rows, summary, toml_text(sim.info.case))
+
+    def records(self):
+        return self.rows
+
+    def load(self, records):
+        self.rows = records
+
+
+class SnapshotWriter(Writer):
+    """The state the paper's figures show, at the listed times (``snapshots.npz``)."""
+
+    name = "snapshots"
+
+    def __init__(self, times):
+        self.times = tuple(times)
+        self.snapshots: list[dict] = []
+
+    def write(self, sim):
+        self.snapshots.append(take_snapshot(sim))
+
+    def finish(self, sim):
+        if self.snapshots:
+            write_npz(sim.out / "snapshots.npz", self.snapshots)
+
+    def records(self):
+        return self.snapshots
+
+    def load(self, records):
+        self.snapshots = records
+
+
+class FrameWriter(Writer):
+    """Light frames of the animation (``frames.npz``), from t = 0 every ``animation_interval``."""
+
+    name = "frames"
+
+    def __init__(self, times):
+        self.times = tuple(t for t in times if t > 0)
+        self.frames: list[dict] = []
+
+    def start(self, sim):
+        self.frames = [take_frame(sim)]
+
+    def write(self, sim):
+        self.frames.append(take_frame(sim))
+
+    def finish(self, sim):
+        if self.frames:
+            write_npz(sim.out / "frames.npz", self.frames)
+
+    def records(self):
+        return self.frames
+
+    def load(self, records):
+        self.frames = records
+
+
+class ParaViewWriter(Writer):
+    """The ParaView series (``paraview/``: fields, particles, markers, each with its .pvd)."""
+
+    name = "paraview"
+
+    def __init__(self, times):
+        self.times = tuple(times)
+        self.series = None
+        self._restored = None              # the frames of the run a resume continues
+
+    def _series(self, sim):
+        if self.series is None:
+            from ..output.paraview import ParaViewSeries
+            self.series = ParaViewSeries(sim.out)
+            if self._restored is not None:
+                self.series.frames = {k: [tuple(f) for f in v] for k, v in self._restored.items()}
+        return self.series
+
+    def start(self, sim):
+        self._series(sim).write(sim)
+
+    def write(self, sim):
+        self._series(sim).write(sim)
+
+    def records(self):
+        return self.series.frames if self.series is not None else self._restored
+
+    def load(self, records):
+        self.series, self._restored = None, records
+
+
+class CheckpointWriter(Writer):
+    """``checkpoint.npz`` every ``interval`` of simulated time, at the first output instant at or
+    after each (a time the run stops at anyway: a checkpoint never changes the steps), and at
+    the end.  Its times are resolved against the other writers' (``resolve``)."""
+
+    name = "checkpoint"
+
+    def __init__(self, interval: float):
+        self.interval = float(interval)
+        self.times = ()
+
+    def resolve(self, targets: tuple, t0: float) -> None:
+        from .schedule import first_at_or_after
+        self.times = first_at_or_after(targets, self.interval, t0)
+
+    def write(self, sim):
+        sim.write_checkpoint()
+
+
+class FiguresWriter(Writer):
+    """The paper's figures and the animation (``figures/``), drawn at the end from the records
+    of the time series, snapshots and frames (``plotting.figures``)."""
+
+    name = "figures"
+
+    def __init__(self, case):
+        self.case = case                    # the figures draw the case's geometry and times
+
+    def finish(self, sim):
+        if sim.status not in ("completed", "interrupted", "diverged"):
+            return
+        from ..plotting.figures import write_figures
+        ts, snaps, frames = sim.writer("timeseries"), sim.writer("snapshots"), sim.writer("frames")
+        write_figures(sim.out / "figures", self.case, ts.header, ts.rows, snaps.snapshots if snaps else [],
+                      sim.final_particles(), frames.frames if frames else [])
+
+
+def take_snapshot(sim) -> dict:
+    """The state the paper's figures show, at the current time (2D: the x-y plane; 3D: the middle z slice)."""
+    snap = {"t": float(sim.model.time)}
+    f, dem = sim.model.fluid, sim.model.dem
+    if f is not None:
+        k = f.grid.n[2] // 2
+        snap["water_fraction"] = f.water_fraction()[:, :, k].copy()
+        snap["velocity"] = f.cell_velocity()[:, :, k, :2].copy()
+        snap["x_faces"], snap["y_faces"] = f.grid.faces[0].copy(), f.grid.faces[1].copy()
+        if sim.markers is not None:
+            snap["markers"] = sim.markers.pos[:, :2].copy()
+    if dem is not None:
+        p = dem.particles
+        snap["particles"] = p.pos[:, :2].copy()
+        snap["radius"] = p.radius.copy()
+        snap["mobile"] = p.mobile.copy()
+        snap["contact_force"] = np.sqrt((p.contact_force ** 2).sum(axis=1))
+        snap["particle_velocity"] = p.vel[:, :2].copy()
+        if f is not None:
+            # the water velocity at each bead the coupled step used (0 outside the water)
+            snap["water_velocity_at_particles"] = p.drag_vel[:, :2].copy()
+    return snap
+
+
+def take_frame(sim) -> dict:
+    """A light frame of the animation: the water fraction and where the beads are."""
+    fr = {"t": float(sim.model.time)}
+    f, dem = sim.model.fluid, sim.model.dem
+    if f is not None:
+        fr["water_fraction"] = f.water_fraction()[:, :, f.grid.n[2] // 2].astype(np.float32)
+        fr["x_faces"], fr["y_faces"] = f.grid.faces[0].copy(), f.grid.faces[1].copy()
+    if dem is not None:
+        p = dem.particles
+        fr["particles"] = p.pos[:, :2].astype(np.float32)
+        fr["mobile"] = p.mobile.copy()
+    return fr
