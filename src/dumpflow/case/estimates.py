@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from ..particles.neighbors import CellGrid
+from ..coupling.void_fraction import cell_size_ok
+from ..fluid.timestep import gravity_wave_dt
 from ..particles.timestep import dem_time_step_limit
 
 
@@ -19,7 +21,8 @@ def derived_numbers(case) -> dict:
     if case.particles is not None and case.fluid is not None:
         ratio = out["fluid_smallest_cell_m"] / case.particles.diameter
         out["cell_to_particle_diameter"] = ratio
-        out["cell_size_ok_for_void_fraction"] = bool(ratio >= case.coupling.min_cell_diameters)
+        out["cell_size_ok_for_void_fraction"] = cell_size_ok(out["fluid_smallest_cell_m"], case.particles.diameter,
+                                                             case.coupling.min_cell_diameters)
         if case.dimension == 2:
             rep = case.coupling.representation(2, case.particles.count, case.particles.diameter)
             out["slab_depth_m"] = rep.depth
@@ -99,7 +102,7 @@ def fluid_numbers(case) -> dict:
     depth = float((F[:, :, :] * np.diff(grid.faces[1])[None, :, None]).sum(axis=1).max())
     c = case.fluid.cfl
     hx = min(float(np.diff(grid.faces[d]).min()) for d in range(3) if grid.active[d] and d != 1)
-    dt_wave = c * hx / np.sqrt(g * max(depth, 1e-9)) if g > 0 else float("inf")
+    dt_wave = gravity_wave_dt(c, hx, g, max(depth, 1e-9))
     u_fall = float(np.sqrt(2.0 * g * depth))
     dt_adv = c * min(float(x.min()) for x in h) / max(u_fall, 1e-12)
     # ~45 doubles per cell (velocities, predictor, fluxes, properties, k-eps work) + multigrid ~ 2x cells x 10

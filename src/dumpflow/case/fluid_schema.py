@@ -9,6 +9,11 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..coupling.drag import DiFelice, ErgunWenYu, SchillerNaumann
+from ..fluid.free_surface import THINCVOF
+from ..fluid.pressure import HSMAC, MultigridPCG
+from ..models.coupled import CoupledModel
+from ..models.fluid import FluidModel
+from .defaults import default
 from ..fluid.advection import TVD, Upwind
 from ..fluid.initial import WaterRegion
 from ..fluid.properties import Fluids
@@ -62,13 +67,14 @@ class MultigridSpec(_Section):
     """CG preconditioned by geometric multigrid (the fast solver, default)."""
 
     type: Literal["mg-pcg"] = "mg-pcg"
-    tolerance: float = Field(1e-8, gt=0, lt=1e-2, description="largest |div u| dt left in a cell [-]")
-    max_iterations: int = Field(200, ge=1)
-    smoothing: int = Field(2, ge=1, description="Gauss-Seidel sweeps before and after each coarse correction")
-    coarse_sweeps: int = Field(10, ge=1)
+    tolerance: float = Field(default(MultigridPCG, "tolerance"), gt=0, lt=1e-2, description=(
+        "largest |div u| dt left in a cell [-]"))
+    max_iterations: int = Field(default(MultigridPCG, "max_iterations"), ge=1)
+    smoothing: int = Field(default(MultigridPCG, "smoothing"), ge=1, description=(
+        "Gauss-Seidel sweeps before and after each coarse correction"))
+    coarse_sweeps: int = Field(default(MultigridPCG, "coarse_sweeps"), ge=1)
 
     def build(self):
-        from ..fluid.pressure import MultigridPCG
         return MultigridPCG(tolerance=self.tolerance, max_iterations=self.max_iterations,
                             smoothing=self.smoothing, coarse_sweeps=self.coarse_sweeps)
 
@@ -77,12 +83,12 @@ class HSMACSpec(_Section):
     """The paper's HSMAC pressure-velocity iteration (Hirt & Cook 1972)."""
 
     type: Literal["hsmac"] = "hsmac"
-    tolerance: float = Field(1e-8, gt=0, lt=1e-2, description="largest |div u| dt left in a cell [-]")
-    max_iterations: int = Field(20000, ge=1)
-    relaxation: float = Field(1.8, gt=0, lt=2, description="over-relaxation factor [-]")
+    tolerance: float = Field(default(HSMAC, "tolerance"), gt=0, lt=1e-2, description=(
+        "largest |div u| dt left in a cell [-]"))
+    max_iterations: int = Field(default(HSMAC, "max_iterations"), ge=1)
+    relaxation: float = Field(default(HSMAC, "relaxation"), gt=0, lt=2, description="over-relaxation factor [-]")
 
     def build(self):
-        from ..fluid.pressure import HSMAC
         return HSMAC(tolerance=self.tolerance, max_iterations=self.max_iterations, relaxation=self.relaxation)
 
 
@@ -90,10 +96,9 @@ class THINCSpec(_Section):
     """Volume of fluid with THINC/SW reconstruction (the only method now)."""
 
     type: Literal["thinc"] = "thinc"
-    beta: float = Field(3.5, gt=0.5, le=10, description="interface steepness [-]")
+    beta: float = Field(default(THINCVOF, "beta"), gt=0.5, le=10, description="interface steepness [-]")
 
     def build(self):
-        from ..fluid.free_surface import THINCVOF
         return THINCVOF(beta=self.beta)
 
 
@@ -120,11 +125,11 @@ class FluidSpec(_Section):
     pressure: PressureSpec = Field(default_factory=MultigridSpec)
     free_surface: THINCSpec = Field(default_factory=THINCSpec)
     turbulence: TurbulenceSpec = Field(default_factory=KEpsilon)
-    cfl: float = Field(0.9, gt=0, le=1, description="largest Courant number summed over axes [-]")
-    vof_courant: float = Field(0.45, gt=0, le=0.5, description="largest per-axis Courant number of a VOF sub-step [-]")
-    inflow_velocity: float = Field(0.0, ge=0, description="normal speed of the water entering through inlet sides [m/s]")
-    max_dt: float = Field(0.01, gt=0, description="largest fluid time step [s]")
-    v_max: float = Field(50.0, gt=0, description="a fluid speed past this stops the run as diverged [m/s]")
+    cfl: float = Field(default(FluidModel, "cfl"), gt=0, le=1, description="largest Courant number summed over axes [-]")
+    vof_courant: float = Field(default(FluidModel, "vof_courant"), gt=0, le=0.5, description="largest per-axis Courant number of a VOF sub-step [-]")
+    inflow_velocity: float = Field(default(FluidModel, "inflow_velocity"), ge=0, description="normal speed of the water entering through inlet sides [m/s]")
+    max_dt: float = Field(default(FluidModel, "max_dt"), gt=0, description="largest fluid time step [s]")
+    v_max: float = Field(default(FluidModel, "v_max"), gt=0, description="a fluid speed past this stops the run as diverged [m/s]")
 
     @model_validator(mode="after")
     def _sides(self):
@@ -162,12 +167,12 @@ class CouplingSpec(_Section):
         "2D: the real particle count and tank depth the 2D particles stand for (sets slab_depth)"))
     void_fraction_2d: Literal["slab", "kawaguchi"] = Field("slab", description=(
         "2D void fraction: 'slab' (volume per slab) or 'kawaguchi' (areal, converted)"))
-    void_fraction_min: float = Field(0.25, gt=0, lt=1, description="smallest void fraction the fluid accepts [-]")
-    min_cell_diameters: float = Field(1.5, gt=0, description="smallest fluid cell, in particle diameters [-]")
-    reaction_relaxation: float = Field(1.0, gt=0, le=2, description=(
+    void_fraction_min: float = Field(default(CoupledModel, "void_fraction_min"), gt=0, lt=1, description="smallest void fraction the fluid accepts [-]")
+    min_cell_diameters: float = Field(default(CoupledModel, "min_cell_diameters"), gt=0, description="smallest fluid cell, in particle diameters [-]")
+    reaction_relaxation: float = Field(default(CoupledModel, "reaction_relaxation"), gt=0, le=2, description=(
         "largest dt sum K / (rho a V) of a cell's water in one step (the explicit reaction; 1: monotone) [-]"))
-    bead_courant: float = Field(0.5, gt=0, le=1, description="largest bead displacement per fluid step, in cells [-]")
-    max_void_change: float = Field(0.05, gt=0, le=0.5, description="largest void-fraction change of a cell per step [-]")
+    bead_courant: float = Field(default(CoupledModel, "bead_courant"), gt=0, le=1, description="largest bead displacement per fluid step, in cells [-]")
+    max_void_change: float = Field(default(CoupledModel, "max_void_change"), gt=0, le=0.5, description="largest void-fraction change of a cell per step [-]")
 
     @model_validator(mode="before")
     @classmethod

@@ -12,7 +12,9 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ..models.dem import DEMModel
 from ..particles.contact_laws import HertzMindlin, LinearSpringDashpot
+from .defaults import default
 from ..particles.fixed import FixedParticleLine
 from ..particles.insertion import RandomFill
 from ..particles.tangential import ConstantRollingTorque, NoRollingResistance
@@ -64,11 +66,11 @@ class DEM(_Section):
     rolling: RollingSpec = Field(default_factory=NoRollingResistance)
     dt: Annotated[float, Field(gt=0)] | Literal["auto"] = Field("auto", description=(
         "DEM time step [s] (> 0), or 'auto' for the stable limit"))
-    safety: float = Field(0.25, gt=0, le=1, description="fraction of the single-contact stability bound used [-]")
-    steps_per_contact: float = Field(20.0, ge=5, description="steps that must resolve the contact period [-]")
+    safety: float = Field(default(DEMModel, "safety"), gt=0, le=1, description="fraction of the single-contact stability bound used [-]")
+    steps_per_contact: float = Field(default(DEMModel, "steps_per_contact"), ge=5, description="steps that must resolve the contact period [-]")
     skin: float | None = Field(None, gt=0, description="Verlet-list skin [m]; default 0.1 x the largest diameter")
-    v_ref: float = Field(2.0, gt=0, description="impact speed that linearises a nonlinear law for the step [m/s]")
-    v_max: float = Field(100.0, gt=0, description="a particle faster than this stops the run as diverged [m/s]")
+    v_ref: float = Field(default(DEMModel, "v_ref"), gt=0, description="impact speed that linearises a nonlinear law for the step [m/s]")
+    v_max: float = Field(default(DEMModel, "v_max"), gt=0, description="a particle faster than this stops the run as diverged [m/s]")
 
 
 class Time(_Section):

@@ -109,9 +109,15 @@ class Kawaguchi(Slab):
         return 1.0 - KAWAGUCHI * s ** 1.5
 
 
+def cell_size_ok(h: float, diameter: float, min_diameters: float) -> bool:
+    """The cloud-in-cell void fraction stays bounded for cells of at least ~1.5 particle
+    diameters: h >= min_diameters d (h the smallest cell [m], d the largest particle [m])."""
+    return bool(h >= min_diameters * diameter)
+
+
 def check_cell_size(grid, diameter: float, min_diameters: float) -> None:
     h = min(float(np.diff(f).min()) for f, a in zip(grid.faces, grid.active) if a)
-    if h < min_diameters * diameter:
+    if not cell_size_ok(h, diameter, min_diameters):
         raise DumpflowError(
             f"fluid cells of {h:.4g} m are smaller than {min_diameters:g} particle diameters "
             f"({min_diameters * diameter:.4g} m): the cloud-in-cell void fraction needs cells of at least "

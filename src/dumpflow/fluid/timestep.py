@@ -11,7 +11,15 @@
 """
 from __future__ import annotations
 
+import math
+
 from .._numba import njit
+
+
+def gravity_wave_dt(cfl: float, h_horizontal: float, g: float, depth: float) -> float:
+    """dt <= CFL h_horizontal / sqrt(g H) [s]: the fastest long wave crosses at most CFL of a
+    cell per step (H the deepest water column [m], g [m/s^2]); no limit without gravity."""
+    return cfl * h_horizontal / math.sqrt(g * depth) if g > 0 and depth > 0 else math.inf
 
 
 @njit

@@ -31,7 +31,7 @@ from ..fluid.momentum import predictor
 from ..fluid.pressure import MultigridPCG, PressureProblem
 from ..fluid.properties import Fluids, face_average, face_density, mixture_cells
 from ..fluid.state import FluidState
-from ..fluid.timestep import first_bad_face, max_courant_rate, max_kinematic_viscosity, water_depth
+from ..fluid.timestep import first_bad_face, gravity_wave_dt, max_courant_rate, max_kinematic_viscosity, water_depth
 from ..fluid.turbulence import Laminar
 from ..grid import INLET, OPEN, fill_scalar_ghosts, fill_velocity_ghosts, fill_water_ghosts
 from .contract import PhasedModel, Phases, StepContext, end_of_step_callbacks
@@ -207,7 +207,7 @@ class FluidModel(PhasedModel):
             limits["viscous"] = 0.5 / (nu * self._inv_h2_sum * 2.0)
         if s.gravity_magnitude > 0:
             depth = max(water_depth(s.F, gr.width[1], self._g, self._n), self._h_min)
-            limits["gravity wave"] = self.cfl * self._h_min_horizontal / math.sqrt(s.gravity_magnitude * depth)
+            limits["gravity wave"] = gravity_wave_dt(self.cfl, self._h_min_horizontal, s.gravity_magnitude, depth)
         limits.update(external)
         if self._dt_free > 0:
             limits["growth"] = 1.2 * self._dt_free

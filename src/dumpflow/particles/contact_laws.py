@@ -82,6 +82,15 @@ class LinearSpringDashpot(_Law):
 # --- Hertz-Mindlin -----------------------------------------------------------
 
 @njit
+def hertz_stiffness(y_star, g_star, r_eff, delta):
+    """(S_n, S_t) = (2 Y* sqrt(R* delta), 8 G* sqrt(R* delta)) [N/m]: the Hertz normal and
+    Mindlin tangential stiffness at overlap delta (the kernel and the time step's
+    linearisation both use it)."""
+    root = math.sqrt(r_eff * delta)
+    return 2.0 * y_star * root, 8.0 * g_star * root
+
+
+@njit
 def hertz_mindlin(params, delta, vn, r_eff, m_eff):
     """Hertz normal + Mindlin tangential stiffness, with the viscous damping
     that gives a constant restitution (Tsuji et al. 1992; Di Renzo & Di Maio
@@ -94,9 +103,7 @@ def hertz_mindlin(params, delta, vn, r_eff, m_eff):
 
     ``params = (Y*, G*, 2 sqrt(5/6) |beta|, mu)``.
     """
-    root = math.sqrt(r_eff * delta)
-    sn = 2.0 * params[0] * root
-    st = 8.0 * params[1] * root
+    sn, st = hertz_stiffness(params[0], params[1], r_eff, delta)
     fn = (2.0 / 3.0) * sn * delta + params[2] * math.sqrt(sn * m_eff) * vn
     if fn < 0.0:
         fn = 0.0
@@ -133,8 +140,7 @@ class HertzMindlin(_Law):
         """Linearised at the largest overlap of a head-on impact at ``v_ref``."""
         y, g, b = self._constants()
         delta = (15.0 * m_eff * v_ref ** 2 / (16.0 * y * math.sqrt(r_eff))) ** 0.4
-        sn = 2.0 * y * math.sqrt(r_eff * delta)
-        st = 8.0 * g * math.sqrt(r_eff * delta)
+        sn, st = hertz_stiffness(y, g, r_eff, delta)
         return ((sn, b * math.sqrt(sn * m_eff), m_eff), (st, b * math.sqrt(st * m_eff), m_tangential))
 
 

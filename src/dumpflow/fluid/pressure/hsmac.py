@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..._numba import njit
+from .operator import continuity_residual
 
 
 @njit
@@ -35,13 +36,8 @@ def _sweeps(u0, u1, u2, p, diag, rho0, rho1, rho2, void_fraction0, void_fraction
                     if dP == 0.0:
                         continue
                     I, J, K = i + gx, j + gy, k + gz
-                    R = (area0[I + 1, J, K] * void_fraction0[I + 1, J, K] * u0[I + 1, J, K]
-                         - area0[I, J, K] * void_fraction0[I, J, K] * u0[I, J, K]
-                         + area1[I, J + 1, K] * void_fraction1[I, J + 1, K] * u1[I, J + 1, K]
-                         - area1[I, J, K] * void_fraction1[I, J, K] * u1[I, J, K]
-                         + area2[I, J, K + 1] * void_fraction2[I, J, K + 1] * u2[I, J, K + 1]
-                         - area2[I, J, K] * void_fraction2[I, J, K] * u2[I, J, K]
-                         + volume[I, J, K] * dvoid_dt[I, J, K])
+                    R = continuity_residual(I, J, K, u0, u1, u2, void_fraction0, void_fraction1, void_fraction2,
+                                            area0, area1, area2, dvoid_dt, volume)
                     err = max(err, abs(R) * dt / volume[I, J, K])
                     dp = -omega * R / dP
                     p[i, j, k] += dp

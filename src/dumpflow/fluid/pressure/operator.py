@@ -73,22 +73,31 @@ def assemble(rho_face0, rho_face1, rho_face2, void_fraction_face0, void_fraction
 
 
 @njit
+def continuity_residual(I, J, K, u0, u1, u2, a0, a1, a2, area0, area1, area2, dvoid_dt, volume):
+    """The volume balance of cell (I, J, K) (padded indices) [m^3/s]:
+    R = sum_f A_f a_f u_f + V_P d(a)/dt, zero when div(a u) = -da/dt (volume-averaged
+    continuity; the multigrid right-hand side and the HSMAC sweep both use it)."""
+    return (area0[I + 1, J, K] * a0[I + 1, J, K] * u0[I + 1, J, K]
+            - area0[I, J, K] * a0[I, J, K] * u0[I, J, K]
+            + area1[I, J + 1, K] * a1[I, J + 1, K] * u1[I, J + 1, K]
+            - area1[I, J, K] * a1[I, J, K] * u1[I, J, K]
+            + area2[I, J, K + 1] * a2[I, J, K + 1] * u2[I, J, K + 1]
+            - area2[I, J, K] * a2[I, J, K] * u2[I, J, K]
+            + volume[I, J, K] * dvoid_dt[I, J, K])
+
+
+@njit
 def volume_flux_divergence(u0, u1, u2, void_fraction_face0, void_fraction_face1, void_fraction_face2, area0, area1, area2,
                            dvoid_dt, volume, g, n, out):
-    """out[P] = sum_f A_f a_f u_f + V_P d(a)/dt  [m^3/s] (compact cells)."""
+    """out[P] = the continuity residual of every cell [m^3/s] (compact cells)."""
     nx, ny, nz = n
     gx, gy, gz = g
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
-                I, J, K = i + gx, j + gy, k + gz
-                out[i, j, k] = (area0[I + 1, J, K] * void_fraction_face0[I + 1, J, K] * u0[I + 1, J, K]
-                                - area0[I, J, K] * void_fraction_face0[I, J, K] * u0[I, J, K]
-                                + area1[I, J + 1, K] * void_fraction_face1[I, J + 1, K] * u1[I, J + 1, K]
-                                - area1[I, J, K] * void_fraction_face1[I, J, K] * u1[I, J, K]
-                                + area2[I, J, K + 1] * void_fraction_face2[I, J, K + 1] * u2[I, J, K + 1]
-                                - area2[I, J, K] * void_fraction_face2[I, J, K] * u2[I, J, K]
-                                + volume[I, J, K] * dvoid_dt[I, J, K])
+                out[i, j, k] = continuity_residual(i + gx, j + gy, k + gz, u0, u1, u2, void_fraction_face0,
+                                                   void_fraction_face1, void_fraction_face2, area0, area1, area2,
+                                                   dvoid_dt, volume)
 
 
 @njit
