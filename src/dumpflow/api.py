@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .case import build_model, load_case
+from .case import load_case
 from .case.schema import Case
 
 

@@ -25,6 +25,8 @@ obstacle sees a zero neighbour (a first-order wall).
 """
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 
 from ._numba import njit
@@ -33,6 +35,14 @@ G = 2
 SIDES = ("-x", "+x", "-y", "+y", "-z", "+z")
 NO_SLIP, FREE_SLIP, OPEN, INLET = 0, 1, 2, 3
 SIDE_KINDS = {"no-slip": NO_SLIP, "free-slip": FREE_SLIP, "open": OPEN, "inlet": INLET}
+
+
+GridArrays = namedtuple("GridArrays", "g n width dist pdist area open_face flow_face volume fluid side_kind")
+"""The grid's arrays for the fluid kernels in one bundle, as ``ParticleArrays`` is for the DEM:
+``g``, ``n`` ghost layers and cells per axis; per axis (tuples of 3, padded): ``width`` of the
+cells, ``dist`` and ``pdist`` between centres (pressure: to the face at an open side),
+``area`` and ``open_face``/``flow_face`` masks of the faces; ``volume`` and ``fluid`` of the cells;
+``side_kind`` of the six sides.  A kernel takes the bundle, not its thirty arrays one by one."""
 
 
 class Grid:
@@ -122,6 +132,12 @@ class Grid:
     @property
     def upper(self):
         return np.array([f[-1] for f in self.faces])
+
+    def arrays(self) -> "GridArrays":
+        """The grid's arrays as one bundle for the kernels (``GridArrays``)."""
+        return GridArrays(np.array(self.g), np.array(self.n), tuple(self.width), tuple(self.dist), tuple(self.pdist),
+                          tuple(self.area), tuple(self.open_face), tuple(self.flow_face), self.volume,
+                          self.fluid_cell, self.side_kind)
 
     def face_shape(self, d: int) -> tuple:
         s = list(self.shape)

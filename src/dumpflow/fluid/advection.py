@@ -95,10 +95,14 @@ class TVD(BaseModel):
 
 
 @njit
-def scalar_advection(params, phi, u0, u1, u2, area0, area1, area2, volume, fluid, g, n, out):
-    """out[P] = (u . grad) phi at every fluid cell (ghosts of phi filled)."""
-    nx, ny, nz = n
-    gx, gy, gz = g
+def scalar_advection(params, phi, vel, ga, out):
+    """out[P] = (u . grad) phi at every fluid cell (ghosts of phi filled; ``ga`` the grid's
+    ``GridArrays``)."""
+    u0, u1, u2 = vel
+    area0, area1, area2 = ga.area
+    volume, fluid = ga.volume, ga.fluid
+    nx, ny, nz = ga.n
+    gx, gy, gz = ga.g
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):

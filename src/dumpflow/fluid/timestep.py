@@ -36,9 +36,8 @@ def max_courant_rate(u0, u1, u2, w0, w1, w2, g, n):
                 I, J, K = i + gx, j + gy, k + gz
                 a = max(abs(u0[I, J, K]), abs(u0[I + 1, J, K])) / w0[I]
                 b = max(abs(u1[I, J, K]), abs(u1[I, J + 1, K])) / w1[J]
-                c = 0.0
-                if gz > 0:
-                    c = max(abs(u2[I, J, K]), abs(u2[I, J, K + 1])) / w2[K]
+                # a flat axis is one cell between two wall faces that carry no flow: c = 0 there
+                c = max(abs(u2[I, J, K]), abs(u2[I, J, K + 1])) / w2[K]
                 r = max(r, a, b, c)
                 s = max(s, a + b + c)
     return s, r

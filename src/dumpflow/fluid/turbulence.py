@@ -104,14 +104,12 @@ class KEpsilon(BaseModel):
         fill_scalar_ghosts(state.k, g, n)
         fill_scalar_ghosts(state.eps, g, n)
         w = state.work
-        scalar_advection(scheme, state.k, *state.vel, *grid.area, grid.volume, grid.fluid_cell, g, n, w["adv_k"])
-        scalar_advection(scheme, state.eps, *state.vel, *grid.area, grid.volume, grid.fluid_cell, g, n, w["adv_e"])
-        _strain_sq(*state.vel, grid.width[0], grid.width[1], grid.width[2], grid.dist[0], grid.dist[1],
-                   grid.dist[2], g, n, w["s2"])
-        _transport(state.k, state.eps, w["adv_k"], w["adv_e"], w["s2"], state.F, state.mu, state.rho, *state.vel,
-                   *grid.area, *grid.dist, *grid.open_face, grid.volume, grid.fluid_cell, g, n, grid.side_kind,
-                   grid.width[0], grid.width[1], grid.width[2], dt, self.C_mu, self.C_1, self.C_2,
-                   self.sigma_k, self.sigma_eps, w["k_new"], w["e_new"])
+        ga = grid.arrays()
+        scalar_advection(scheme, state.k, state.vel, ga, w["adv_k"])
+        scalar_advection(scheme, state.eps, state.vel, ga, w["adv_e"])
+        _strain_sq(state.vel, ga, w["s2"])
+        _transport(state.k, state.eps, w["adv_k"], w["adv_e"], w["s2"], state.F, state.mu, state.rho, state.vel, ga,
+                   dt, self.C_mu, self.C_1, self.C_2, self.sigma_k, self.sigma_eps, w["k_new"], w["e_new"])
         state.k[...] = w["k_new"]
         state.eps[...] = w["e_new"]
 
@@ -164,10 +162,13 @@ def _wall_ghosts(void_fraction_mu, k, mu, rho, void_fraction, g, n, side_kind, w
 
 
 @njit
-def _strain_sq(u0, u1, u2, w0, w1, w2, d0, d1, d2, g, n, out):
+def _strain_sq(vel, ga, out):
     """S^2 = 2 S_ij S_ij at cell centres [1/s^2]."""
-    nx, ny, nz = n
-    gx, gy, gz = g
+    u0, u1, u2 = vel
+    w0, w1, w2 = ga.width
+    d0, d1, d2 = ga.dist
+    nx, ny, nz = ga.n
+    gx, gy, gz = ga.g
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
@@ -200,8 +201,13 @@ def _strain_sq(u0, u1, u2, w0, w1, w2, d0, d1, d2, g, n, out):
 
 
 @njit
-def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, u0, u1, u2, a0, a1, a2, d0, d1, d2, o0, o1, o2, volume,
-               fluid, g, n, side_kind, w0, w1, w2, dt, C_mu, C_1, C_2, sk, se, k_new, e_new):
+def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1, C_2, sk, se, k_new, e_new):
+    u0, u1, u2 = vel
+    a0, a1, a2 = ga.area
+    d0, d1, d2 = ga.dist
+    o0, o1, o2 = ga.open_face
+    w0, w1, w2 = ga.width
+    volume, fluid, side_kind, g, n = ga.volume, ga.fluid, ga.side_kind, ga.g, ga.n
     nx, ny, nz = n
     gx, gy, gz = g
     k_new[...] = k

@@ -35,7 +35,6 @@ a cell must not relax towards its beads by more than ``reaction_relaxation``
 from __future__ import annotations
 
 import math
-import time as _time
 
 import numpy as np
 

@@ -14,18 +14,22 @@ grow with the square of the cells across the domain.
 """
 from __future__ import annotations
 
-import numpy as np
 
 from ..._numba import njit
 from .operator import continuity_residual
 
 
 @njit
-def _sweeps(u0, u1, u2, p, diag, rho0, rho1, rho2, void_fraction0, void_fraction1, void_fraction2, area0, area1, area2,
-            pdist0, pdist1, pdist2, open0, open1, open2, dvoid_dt, volume, g, n, dt, omega, tol,
-            max_sweeps):
-    nx, ny, nz = n
-    gx, gy, gz = g
+def _sweeps(vel, p, diag, rho_face, void_fraction_face, ga, dvoid_dt, dt, omega, tol, max_sweeps):
+    u0, u1, u2 = vel
+    rho0, rho1, rho2 = rho_face
+    void_fraction0, void_fraction1, void_fraction2 = void_fraction_face
+    area0, area1, area2 = ga.area
+    pdist0, pdist1, pdist2 = ga.pdist
+    open0, open1, open2 = ga.open_face
+    volume = ga.volume
+    nx, ny, nz = ga.n
+    gx, gy, gz = ga.g
     err = 0.0
     for sweep in range(max_sweeps):
         err = 0.0
@@ -82,7 +86,6 @@ class HSMAC:
     def solve_velocity(self, problem, vel, rho_face, void_fraction_face, dvoid_dt, dt):
         """Corrects ``vel`` in place and accumulates the pressure change in ``problem.p``."""
         gr = problem.grid
-        it, err = _sweeps(*vel, problem.p, problem.diag, *rho_face, *void_fraction_face, *gr.area, *gr.pdist,
-                          *gr.open_face, dvoid_dt, gr.volume, np.array(gr.g), np.array(gr.n), dt,
-                          self.relaxation, self.tolerance, self.max_iterations)
+        it, err = _sweeps(tuple(vel), problem.p, problem.diag, tuple(rho_face), tuple(void_fraction_face), gr.arrays(),
+                          dvoid_dt, dt, self.relaxation, self.tolerance, self.max_iterations)
         return int(it), float(err)

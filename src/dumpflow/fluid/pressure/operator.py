@@ -27,12 +27,16 @@ from ..._numba import njit
 
 
 @njit
-def assemble(rho_face0, rho_face1, rho_face2, void_fraction_face0, void_fraction_face1, void_fraction_face2,
-             open0, open1, open2, area0, area1, area2, pdist0, pdist1, pdist2,
-             g, n, dt, c0, c1, c2, diag):
-    """Couplings ``c_d`` (compact faces) and ``diag`` (compact cells)."""
-    nx, ny, nz = n
-    gx, gy, gz = g
+def assemble(rho_face, void_fraction_face, ga, dt, coef, diag):
+    """Couplings ``coef[d]`` (compact faces) and ``diag`` (compact cells); ``ga`` the ``GridArrays``."""
+    rho_face0, rho_face1, rho_face2 = rho_face
+    void_fraction_face0, void_fraction_face1, void_fraction_face2 = void_fraction_face
+    open0, open1, open2 = ga.open_face
+    area0, area1, area2 = ga.area
+    pdist0, pdist1, pdist2 = ga.pdist
+    c0, c1, c2 = coef
+    nx, ny, nz = ga.n
+    gx, gy, gz = ga.g
     diag[:] = 0.0
     for i in range(nx + 1):
         for j in range(ny):
@@ -87,11 +91,14 @@ def continuity_residual(I, J, K, u0, u1, u2, a0, a1, a2, area0, area1, area2, dv
 
 
 @njit
-def volume_flux_divergence(u0, u1, u2, void_fraction_face0, void_fraction_face1, void_fraction_face2, area0, area1, area2,
-                           dvoid_dt, volume, g, n, out):
+def volume_flux_divergence(vel, void_fraction_face, ga, dvoid_dt, out):
     """out[P] = the continuity residual of every cell [m^3/s] (compact cells)."""
-    nx, ny, nz = n
-    gx, gy, gz = g
+    u0, u1, u2 = vel
+    void_fraction_face0, void_fraction_face1, void_fraction_face2 = void_fraction_face
+    area0, area1, area2 = ga.area
+    volume = ga.volume
+    nx, ny, nz = ga.n
+    gx, gy, gz = ga.g
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
@@ -141,14 +148,12 @@ class PressureProblem:
 
     def assemble(self, rho_face, void_fraction_face, dt):
         gr = self.grid
-        assemble(*rho_face, *void_fraction_face, *gr.open_face, *gr.area, *gr.pdist,
-                 np.array(gr.g), np.array(gr.n), dt, *self.coef, self.diag)
+        assemble(tuple(rho_face), tuple(void_fraction_face), gr.arrays(), dt, tuple(self.coef), self.diag)
 
     def divergence(self, vel, void_fraction_face, dvoid_dt, out=None):
         gr = self.grid
         out = self.div if out is None else out
-        volume_flux_divergence(*vel, *void_fraction_face, *gr.area, dvoid_dt, gr.volume,
-                               np.array(gr.g), np.array(gr.n), out)
+        volume_flux_divergence(tuple(vel), tuple(void_fraction_face), gr.arrays(), dvoid_dt, out)
         return out
 
     def correct(self, vel, rho_face, dt):
