@@ -1,4 +1,4 @@
-"""The ``dumpflow`` command: run | sweep | check | cases | resume | plot | validate.
+"""The ``dumpflow`` command: run | sweep | check | new | schema | cases | resume | plot | validate.
 
 Every user mistake ends in one message on stderr and exit status 2; a run
 that diverges exits 3, an interrupted run 130 (outputs written up to then).
@@ -73,6 +73,19 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     c.add_argument("--json", action="store_true", help="machine-readable output")
 
+    nw = sub.add_parser("new", help="write a commented case file to start from",
+                        description="Write NAME.toml: the case CASE (default: the hopper) with every key, its "
+                                    "value and a comment saying what it is (the schema's descriptions); it loads "
+                                    "as it is.")
+    nw.add_argument("name", help="the new case's name (also the file name, NAME.toml)")
+    nw.add_argument("--from", dest="source", default=None, metavar="CASE",
+                    help="built-in case or case file to start from (default: hopper)")
+    nw.add_argument("--out", default=None, metavar="FILE", help="where to write it (default: ./NAME.toml)")
+    nw.add_argument("--force", action="store_true", help="replace FILE if it exists")
+
+    sub.add_parser("schema", help="print the JSON schema of a case file",
+                   description="Print the JSON schema of case files (pydantic's), for editor completion.")
+
     sub.add_parser("cases", help="list the built-in cases", description="List the built-in cases, one per line.")
 
     rs = sub.add_parser("resume", help="continue a run from its checkpoint",
@@ -145,6 +158,32 @@ def _cmd_sweep(args) -> int:
     return 0 if not outcome.failed else 1
 
 
+def _cmd_new(args) -> int:
+    import re
+    from .case import load_case
+    from .case.template import template
+    from .output.files import write_atomic
+    if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_.-]*", args.name or ""):
+        raise DumpflowError(f"new: the name {args.name!r} must be letters, digits, '-', '_' or '.' (it names the file)")
+    case = load_case(args.source)
+    path = Path(args.out) if args.out else Path(f"{args.name}.toml")
+    if path.exists() and not args.force:
+        raise DumpflowError(f"new: {path} exists; nothing was written (--force replaces it)")
+    text = template(case, args.name, args.source or "hopper")
+    from .case.loading import validate_case
+    import tomllib
+    validate_case(tomllib.loads(text), str(path))          # what we write loads: checked before it is written
+    write_atomic(path, text)
+    print(f"wrote {path} (from {args.source or 'hopper'}); dumpflow check {path} shows its derived numbers")
+    return 0
+
+
+def _cmd_schema() -> int:
+    from .case.schema import Case
+    print(json.dumps(Case.model_json_schema(), indent=1))
+    return 0
+
+
 def _cmd_validate(args) -> int:
     from .validate import run_validation
     return run_validation(Path(args.report) if args.report else None, args.cases,
@@ -203,38 +242,45 @@ def _cmd_check(args) -> int:
     if args.json:
         print(json.dumps(res, indent=2))
         return 0
-    print("# resolved case (every default filled in)")
-    print(tomli_w.dumps(_drop_none(res["case"])))
+    print("# resolved case (every default filled in); the derived numbers follow as comments, so that\n"
+          "# dumpflow check CASE > my.toml writes a case file that loads")
+    from .case.unused import without_unused
+    print(tomli_w.dumps(_drop_none(without_unused(res["case"], load_case(args.case, args.overrides)))))
     d = res["derived"]
-    print("# derived numbers")
+    _comment("derived numbers")
     if "fluid_grid" in d:
-        print(f"fluid grid            {' x '.join(map(str, d['fluid_grid']))} cells ({d['fluid_cells']}, "
+        _comment(f"fluid grid            {' x '.join(map(str, d['fluid_grid']))} cells ({d['fluid_cells']}, "
               f"{d['fluid_solid_cells']} solid), smallest {d['fluid_smallest_cell_m']:.4g} m")
-        print(f"water                 {d['water_volume_m3']:.4g} m^3 (2D: per metre), deepest column "
+        _comment(f"water                 {d['water_volume_m3']:.4g} m^3 (2D: per metre), deepest column "
               f"{d['water_depth_max_m']:.4g} m")
-        print(f"fluid time step       <= {d['fluid_dt_gravity_wave_s']:.3g} s (gravity wave), "
+        _comment(f"fluid time step       <= {d['fluid_dt_gravity_wave_s']:.3g} s (gravity wave), "
               f"~{d['fluid_dt_at_free_fall_speed_s']:.3g} s at the free-fall speed of the deepest column, "
               f"max {d['fluid_max_dt_s']:g} s")
-        print(f"sides                 {', '.join(f'{k} {v}' for k, v in d['fluid_sides'].items())}")
+        _comment(f"sides                 {', '.join(f'{k} {v}' for k, v in d['fluid_sides'].items())}")
     if "cell_to_particle_diameter" in d:
-        print(f"coupling              smallest cell = {d['cell_to_particle_diameter']:.2f} particle diameters "
+        _comment(f"coupling              smallest cell = {d['cell_to_particle_diameter']:.2f} particle diameters "
               f"({'fine' if d['cell_size_ok_for_void_fraction'] else 'TOO SMALL'} for the CIC void fraction), "
               f"drag {res['case']['coupling']['drag']['type']}, form {res['case']['coupling']['drag'].get('form', '-')}")
     if "slab_depth_m" in d:
-        print(f"2D slab               each particle stands for a slab {d['slab_depth_m']:.4g} m deep "
+        _comment(f"2D slab               each particle stands for a slab {d['slab_depth_m']:.4g} m deep "
               f"(void fraction rule '{d['void_fraction_rule']}')")
     if "mobile_particles" not in d:
             return _print_cost(d)
-    print(f"mobile particles      {d['mobile_particles']}")
-    print(f"fixed particles       {d['fixed_particles']}")
-    print(f"DEM time step         {d['dem_dt_s']:.4g} s ({'auto' if d['dem_dt_auto'] else 'set by the case'})")
-    print(f"  limit               {d['dem_dt_limit_s']:.4g} s, set by {d['dem_dt_limited_by']}")
-    print(f"  stability bound     {d['dem_dt_stability_bound_s']:.4g} s (single contact) x safety {d['dem_dt_safety']}")
-    print(f"  contact period      {d['contact_period_s']:.4g} s -> resolution limit {d['dem_dt_resolution_s']:.4g} s")
-    print(f"  damping ratios      normal {d['damping_ratio_normal']:.2f}, tangential {d['damping_ratio_tangential']:.2f}")
-    print(f"DEM steps             {d['dem_steps']} ({d['particle_steps']:.3g} particle-steps)")
-    print(f"neighbour cells       {d['neighbor_cells']} (skin {d['neighbor_skin_m']:.3g} m)")
+    _comment(f"mobile particles      {d['mobile_particles']}")
+    _comment(f"fixed particles       {d['fixed_particles']}")
+    _comment(f"DEM time step         {d['dem_dt_s']:.4g} s ({'auto' if d['dem_dt_auto'] else 'set by the case'})")
+    _comment(f"  limit               {d['dem_dt_limit_s']:.4g} s, set by {d['dem_dt_limited_by']}")
+    _comment(f"  stability bound     {d['dem_dt_stability_bound_s']:.4g} s (single contact) x safety {d['dem_dt_safety']}")
+    _comment(f"  contact period      {d['contact_period_s']:.4g} s -> resolution limit {d['dem_dt_resolution_s']:.4g} s")
+    _comment(f"  damping ratios      normal {d['damping_ratio_normal']:.2f}, tangential {d['damping_ratio_tangential']:.2f}")
+    _comment(f"DEM steps             {d['dem_steps']} ({d['particle_steps']:.3g} particle-steps)")
+    _comment(f"neighbour cells       {d['neighbor_cells']} (skin {d['neighbor_skin_m']:.3g} m)")
     return _print_cost(d)
+
+
+def _comment(text: str) -> None:
+    """A line of check's derived numbers, as a TOML comment."""
+    print("# " + text)
 
 
 def _warn_unused(case_arg, overrides, case) -> None:
@@ -256,11 +302,11 @@ def _print_cost(d) -> int:
     """The cost lines of check; exit 2 (with the reason) when the case cannot fit the memory."""
     from .case.estimates import refuse_if_too_big
     have = d.get("available_memory_MB")
-    print(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds "
+    _comment(f"memory estimate       {d['memory_estimate_MB']:.1f} MB of arrays (the Python, NumPy and Numba runtime adds "
           f"~150-250 MB){f'; {have:,.0f} MB available' if have else ''}")
-    print(f"run time estimate     of the order of {d['run_time_estimate_s']:,.0f} s (rough: ~1 us per cell-step, "
+    _comment(f"run time estimate     of the order of {d['run_time_estimate_s']:,.0f} s (rough: ~1 us per cell-step, "
           f"~0.25 us per particle-step)")
-    print(f"output estimate       ~{d['output_estimate_MB']:,.0f} MB on disk")
+    _comment(f"output estimate       ~{d['output_estimate_MB']:,.0f} MB on disk")
     _warn_output_size(d)
     try:
         refuse_if_too_big(d)
@@ -326,16 +372,54 @@ def _cmd_run(args) -> int:
     except Interrupted:
         print(_interrupted_message(sim, out), file=sys.stderr)
         return 130
-    keys = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
-            "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
-            "water_volume_rel_error", "fluid_max_speed_m_s", "gauges"]
-    for k in keys:
-        if k in s and s[k] is not None:
-            v = s[k]
-            print(f"{k:<26}{v:.6g}" if isinstance(v, float) else f"{k:<26}{v}")
-    files = "summary.json, timeseries.csv, case.toml" + (", particles_final.csv" if case.particles else "")
-    print(f"outputs in {out}/ ({files})")
+    _print_results(s)
+    _print_outputs(out)
     return 0
+
+
+_RESULT_KEYS = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
+                "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
+                "water_volume_rel_error", "fluid_max_speed_m_s", "gauges"]
+
+
+def _print_results(s: dict) -> None:
+    """The run's main numbers, one per line, rounded, with their units (nested ones flattened:
+    ``deposit span90`` rather than a dictionary)."""
+    from .output.history import units_of
+    rows = []
+
+    def add(key, v):
+        if isinstance(v, dict):
+            for k, x in v.items():
+                add(f"{key}.{k}", x)
+        elif isinstance(v, bool) or v is None:
+            return
+        elif isinstance(v, (int, float)):
+            unit = "1/s" if key.endswith("_per_s") else units_of(key)
+            name = key
+            for suf in ("_per_s", "_m_s", "_m3", "_rel", "_J", "_s", "_m"):
+                if name.endswith(suf):
+                    name = name[: -len(suf)]
+                    break
+            text = f"{v:d}" if isinstance(v, int) else f"{v:.4g}"
+            rows.append((name.replace("_", " ").replace(".", " "), text + ("" if unit == "1" else f" {unit}")))
+    for k in _RESULT_KEYS:
+        if k in s:
+            add(k, s[k])
+    width = max((len(n) for n, _ in rows), default=0)
+    for n, t in rows:
+        print(f"{n:<{width}}  {t}")
+
+
+def _print_outputs(out: Path) -> None:
+    """Every output the run wrote."""
+    names = ["summary.json", "timeseries.csv", "history.h5", "case.toml", "particles_final.csv", "checkpoint.npz",
+             "snapshots.npz", "frames.npz"]
+    have = [n for n in names if (out / n).exists()]
+    for folder in ("figures", "paraview"):
+        if (out / folder).is_dir():
+            have.append(f"{folder}/ ({sum(1 for p in (out / folder).iterdir() if not p.name.startswith('.'))} files)")
+    print(f"outputs in {out}/: {', '.join(have)}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -363,6 +447,10 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_validate(args)
         if args.command == "sweep":
             return _cmd_sweep(args)
+        if args.command == "new":
+            return _cmd_new(args)
+        if args.command == "schema":
+            return _cmd_schema()
         return _cmd_run(args)
     except SimulationDiverged as e:
         print(f"dumpflow: {e}", file=sys.stderr)

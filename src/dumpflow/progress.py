@@ -7,8 +7,11 @@ import time
 
 
 class Progress:
-    def __init__(self, label: str, total: float, enabled: bool | None = None):
-        self.label, self.total = label, float(total)
+    """``label`` from ``start_t`` (a resumed run: its checkpoint's time) to ``total`` [s]; the
+    percentage and the ETA count from ``start_t``, never past 100 % or below zero."""
+
+    def __init__(self, label: str, total: float, enabled: bool | None = None, start_t: float = 0.0):
+        self.label, self.total, self.t0 = label, float(total), float(start_t)
         self.enabled = True if enabled is None else enabled
         self.tty = self.enabled and sys.stderr.isatty()
         self.start = time.perf_counter()
@@ -28,15 +31,24 @@ class Progress:
             return
         if self._bar is not None:
             self._bar.update(self._task, completed=min(t, self.total), info=info)
-        elif self.total > 0 and t / self.total >= self.next_log - 1e-9:
+            return
+        frac = self.fraction(t)
+        if self.total > self.t0 and frac >= self.next_log - 1e-9:
             el = time.perf_counter() - self.start
-            frac = t / self.total
-            eta = el * (1 - frac) / frac if frac > 0 else float("nan")
+            eta = max(el * (1 - frac) / frac, 0.0) if frac > 0 else float("nan")
             print(f"[dumpflow] {self.label}: t = {t:.4f} s of {self.total:g} s ({100 * frac:.0f} %), "
-                  f"wall {el:.1f} s, ETA {eta:.1f} s {info}", file=sys.stderr, flush=True)
+                  f"wall {el:.1f} s, ETA {eta:.1f} s; {info}", file=sys.stderr, flush=True)
             while self.next_log <= frac + 1e-9:
                 self.next_log += 0.1
 
-    def close(self) -> None:
+    def fraction(self, t: float) -> float:
+        """How much of this stage is done, 0..1, counted from its start."""
+        span = self.total - self.t0
+        return min(max((t - self.t0) / span, 0.0), 1.0) if span > 0 else 1.0
+
+    def close(self, message: str = "") -> None:
+        """The end of the stage, with what it ended on (``settled at 0.61 s``) when there is one."""
         if self._bar is not None:
             self._bar.stop()
+        if message and self.enabled:
+            print(f"[dumpflow] {self.label}: {message}", file=sys.stderr, flush=True)

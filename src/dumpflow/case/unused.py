@@ -35,3 +35,21 @@ def unused_keys(raw: dict, case) -> list[str]:
             if isinstance(g, dict) and g.get("z") is not None:
                 out.append(f"gauges.{i}.z (a 2D case has no z)")
     return out
+
+
+def without_unused(resolved: dict, case) -> dict:
+    """The resolved case (every default filled in) less the keys the case cannot use, so that it
+    loads again without a warning (``dumpflow check`` and ``dumpflow new`` print it)."""
+    import copy
+    out = copy.deepcopy(resolved)
+    for item in unused_keys(out, case):
+        path = item.split(" (", 1)[0].split(".")
+        node = out
+        for part in path[:-1]:
+            node = node[int(part)] if isinstance(node, list) else node.get(part, {})
+        if isinstance(node, dict):
+            node.pop(path[-1], None)
+        for section in ("dem", "settle", "coupling", "deposit"):
+            if out.get(section) == {}:
+                out.pop(section)
+    return out

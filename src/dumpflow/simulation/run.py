@@ -127,9 +127,11 @@ class Simulation:
             bar.update(m.time - t0, f"KE/peak {ke / peak if peak else 0:.1e}")
             if peak > 0 and ke < s.kinetic_energy_ratio * peak:
                 break
-        bar.close()
         nc, overlap, _ = contact_stats(m.particles.arrays(), m.neighbors, m.wall_arrays)
         at_rest = bool(peak > 0 and ke < s.kinetic_energy_ratio * peak)
+        bar.close(f"settled at {m.time - t0:.2f} s (kinetic energy {ke / peak if peak else 0:.1e} of its peak)"
+                  if at_rest else f"not at rest after settle.max_time = {s.max_time:g} s (kinetic energy "
+                                  f"{ke / peak if peak else 0:.1e} of its peak); released as it is")
         opened = {name: m.set_walls_enabled(name, False) for name in s.release_walls}
         missing = [k for k, v in opened.items() if v == 0]
         if missing:
@@ -192,7 +194,7 @@ class Simulation:
                 for w in self.writers:
                     w.start(self)
             due = {t: [w for w in self.writers if t in w.times] for t in targets}
-            bar = Progress("running", self.stop_time, self.progress)
+            bar = Progress("running", self.stop_time, self.progress, start_t=m.time)
             for t in targets:
                 if t <= m.time + 1e-12:
                     continue                # done before the checkpoint this run resumed from
@@ -291,7 +293,8 @@ class Simulation:
         w = max(self.step_wall_time, 1e-9)
         if self.has_fluid:
             f = self.fluid
-            return f"dt {f.dt:.2e} s ({f.dt_limited_by}), {f.grid.n_cells * f.steps / w:.2e} cell-steps/s"
+            limit = f.dt_limited_by.replace(" (output time)", "")     # one pair of brackets
+            return f"dt {f.dt:.2e} s ({limit}), {f.grid.n_cells * f.steps / w:.2e} cell-steps/s"
         return f"{self.dem.particles.n_mobile * self.dem.steps / w:.2e} particle-steps/s"
 
     # -- outputs ---------------------------------------------------------------------------
