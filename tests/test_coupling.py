@@ -100,7 +100,7 @@ def test_particles_gain_the_momentum_the_fluid_loses():
     and K frozen) is what the fluid's faces lose in the same step, to round-off."""
     case, m = _coupled_box()
     rng = np.random.default_rng(0)
-    p = m.particles
+    p = m.dem.particles
     p.vel[p.mobile, :2] = rng.normal(0, 0.2, (p.n_mobile, 2))
     m.advance_to(0.03)                                  # a moving fluid and moving beads
     m.step()
@@ -187,7 +187,7 @@ def test_hopper_water_fraction_stays_in_bounds_while_the_beads_enter():
         m.step(0.28)
         F = f.state.F[sl]
         worst_hi, worst_lo = max(worst_hi, float(F.max()) - 1.0), min(worst_lo, float(F.min()))
-    p = m.particles
+    p = m.dem.particles
     wet_beads = int(((p.pos[:, 1] < 0.17) & p.mobile).sum())
     assert wet_beads > 100                           # the cloud has entered the water
     assert worst_hi <= 1e-9 and worst_lo >= -1e-9

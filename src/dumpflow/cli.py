@@ -352,7 +352,7 @@ def _cmd_run(args) -> int:
     refuse_if_too_big(cost)
     model = build_model(case)
     if case.particles is not None:
-        dem = getattr(model, "dem", model)
+        dem = model.dem
         what = f"{dem.particles.n_mobile} particles, DEM dt {dem.dt:.3g} s" + (", coupled to the fluid" if case.fluid else "")
     else:
         what = f"fluid grid {model.grid.describe()}"

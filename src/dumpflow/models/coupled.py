@@ -117,15 +117,6 @@ class CoupledModel(PhasedModel):
         self.update_void_fraction(0.0)
         self.initial_water_volume = self.water_volume()
 
-    # -- the contract (models.contract) -------------------------------------------------
-    @property
-    def particles(self):
-        return self.dem.particles
-
-    @property
-    def grid(self):
-        return self.fluid.grid
-
     # -- phases -----------------------------------------------------------------------
     def update_void_fraction(self, dt: float) -> None:
         """Phase 4: a from the particles where they are now, and the volume source over dt."""

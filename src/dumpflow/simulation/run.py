@@ -98,11 +98,6 @@ class Simulation:
     def writer(self, name: str):
         return next((w for w in self.writers if w.name == name), None)
 
-    @property
-    def rows(self) -> list:
-        ts = self.writer("timeseries")
-        return ts.rows if ts is not None else []
-
     # -- stages --------------------------------------------------------------------------
     def _timed_advance(self, t: float) -> None:
         t0 = _time.perf_counter()
@@ -286,7 +281,7 @@ class Simulation:
             return
         from ..output import checkpoint
         checkpoint.save(self.out, self.checkpoint_state(), self.info.case, __version__, self.model.time,
-                        getattr(self.model, "steps", 0))
+                        self.model.steps)
         self.checkpoint_time = float(self.model.time)
 
     def _rate(self) -> str:
