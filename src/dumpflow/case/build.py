@@ -156,6 +156,18 @@ def build_probes(case: Case, model) -> list:
             out.append(pr.DamBreakProbe(case.dam_break.column_width, case.dam_break.column_height))
         for g in case.all_gauges():
             out.append(pr.GaugeProbe(g.name, g.x, g.z))
+    if case.particles is not None and case.fluid is not None:      # what dredging engineers look at
+        from ..diagnostics.free_surface import column_level
+        ins = case.particles.insertion
+        x0 = 0.5 * (ins.lower[0] + ins.upper[0])                       # the release axis
+        z0 = 0.5 * (ins.lower[2] + ins.upper[2]) if case.dimension == 3 else None
+        p = model.dem.particles
+        diam = 2.0 * float(p.radius[p.mobile].max())
+        lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
+        floor = case.deposit.floor_y if case.deposit is not None else case.fluid_box()[0][1]
+        surface = case.fluid_box()[0][1] + column_level(model.fluid, x0, z0)   # the still-water level [m]
+        out.append(pr.DumpProbe(surface, x0, floor, diam, diam, (lo[0], hi[0]),
+                                case.dimension, model.slab_depth))
     if case.particles is not None:          # the end-of-run metrics: probes without columns
         lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
         if "bed" in case.metrics:

@@ -15,6 +15,7 @@ import numpy as np
 from .bed import bed_height, solid_fraction
 from .contacts import contact_stats
 from .deposit import deposit_metrics
+from .dump import bottom_surge_radius, classify, cloud_numbers, mound
 from .free_surface import column_level, front_position, leading_edge
 
 
@@ -206,6 +207,48 @@ class DamBreakProbe(Probe):
     def summarise(self, t, values, model, table):
         return {"column_width_m": self.a, "column_height_m": self.h,
                 "front_final_x_m": float(values[-1, 0])}
+
+
+class DumpProbe(Probe):
+    """The outputs dredging engineers use (``diagnostics.dump``): the cloud's centroid depth,
+    horizontal radius and descent speed, the bottom surge's radius and the fractions of the
+    particles in the air, deposited and suspended, at every output time; the mound at the end.
+    ``surface_y`` the still-water level and ``x0`` the release axis [m] (from the case, so that
+    the probe keeps no state of its own)."""
+
+    columns = ["cloud_centroid_depth_m", "cloud_radius_m", "cloud_descent_speed_m_s", "bottom_surge_radius_m",
+               "fraction_in_air", "fraction_deposited", "fraction_suspended"]
+
+    def __init__(self, surface_y, x0, floor_y, bin_width, diameter, x_range, dimension, slab_depth=None):
+        self.surface_y, self.x0, self.floor_y = float(surface_y), float(x0), float(floor_y)
+        self.bin_width, self.diameter, self.x_range = float(bin_width), float(diameter), tuple(x_range)
+        self.dimension, self.slab_depth = int(dimension), slab_depth
+
+    def _state(self, model):
+        p = model.dem.particles
+        live = p.mobile & p.active
+        return p.pos[live], p.vel[live], p.radius[live]
+
+    def sample(self, model):
+        pos, vel, _ = self._state(model)
+        n = max(len(pos), 1)
+        air, dep, sus = classify(pos, vel, self.surface_y)
+        depth, radius, speed = cloud_numbers(pos, vel, sus, self.surface_y, self.dimension)
+        return [depth, radius, speed, bottom_surge_radius(model.fluid, self.x0),
+                air.sum() / n, dep.sum() / n, sus.sum() / n]
+
+    def summarise(self, t, values, model, table):
+        pos, vel, r = self._state(model)
+        _, dep, _ = classify(pos, vel, self.surface_y)
+        m = mound(pos, r, dep, self.floor_y, self.bin_width, self.diameter, self.x_range, self.slab_depth)
+        i = int(np.argmax(values[:, 2])) if len(values) else 0
+        out = {"cloud": {"descent_speed_max_m_s": float(values[i, 2]) if len(values) else 0.0,
+                         "t_of_descent_speed_max_s": float(t[i]) if len(t) else 0.0,
+                         "bottom_surge_radius_max_m": float(values[:, 3].max()) if len(values) else 0.0,
+                         "fraction_deposited_final": float(values[-1, 5]) if len(values) else 0.0}}
+        if m is not None:
+            out["mound"] = m[0]
+        return out
 
 
 def merge_summary(into: dict, extra: dict) -> None:
