@@ -204,6 +204,10 @@ def build_writers(case: Case, model, out) -> list:
         writers.append(wr.CheckpointWriter(o.checkpoint_interval))
     if o.figures:
         writers.append(wr.FiguresWriter(case))
+    from ..diagnostics.probes import DumpProbe
+    dump = next((p for p in writers[0].probes if isinstance(p, DumpProbe)), None)
+    if dump is not None:                     # the mound as files, the cloud and mound figures
+        writers.append(wr.DumpWriter(dump, o.figures))
     return writers
 
 

@@ -66,16 +66,12 @@ def mound(pos, radius, deposited, floor_y: float, bin_width: float, diameter: fl
     centres, thick = deposit_profile(x, y, r, floor_y, bin_width, x_range)
     thick_bins = np.flatnonzero(thick >= diameter)
     footprint = (thick_bins[-1] - thick_bins[0] + 1) * bin_width if len(thick_bins) else 0.0
+    profile = {"x_m": centres, "thickness_m": thick}
     if slab_depth is not None:
         bulk = float(thick.sum() * bin_width)                    # [m^2]: per metre of depth
     else:                                                        # 3D: the thickness map over x-z bins
-        z = pos[deposited, 2]
-        _, tz = deposit_profile(z, y, r, floor_y, bin_width)     # z bins over the deposit's own range
-        nz = len(tz)
-        iz = np.clip(((z - (z.min() - r.max())) / bin_width).astype(int), 0, nz - 1)
-        ix = np.clip(((x - x_range[0]) / bin_width).astype(int), 0, len(thick) - 1)
-        top = np.zeros((len(thick), nz))
-        np.maximum.at(top, (ix, iz), y + r - floor_y)
+        zc, top = thickness_map(x, pos[deposited, 2], y, r, floor_y, bin_width, x_range)
+        profile.update({"z_m": zc, "thickness_map_m": top})
         bulk = float(top.sum() * bin_width ** 2)                 # [m^3]
     solid = float((4.0 / 3.0 * np.pi * r ** 3).sum())
     if slab_depth is not None:
@@ -93,4 +89,17 @@ def mound(pos, radius, deposited, floor_y: float, bin_width: float, diameter: fl
         out.update({"bulk_volume_m3": bulk, "solid_volume_m3": solid})
     if bulk > 0:
         out["porosity"] = float(1.0 - solid / bulk)
-    return out, (centres, thick)
+    return out, profile
+
+
+def thickness_map(x, z, y, r, floor_y: float, bin_width: float, x_range):
+    """(z bin centres [m], thickness over (x bins of ``x_range``, z bins) [m]): the top of the highest
+    particle in each x-z bin; the z bins cover the particles' own range."""
+    nx = max(1, int(np.ceil((x_range[1] - x_range[0]) / bin_width)))
+    z0 = z.min() - r.max()
+    nz = max(1, int(np.ceil((z.max() + r.max() - z0) / bin_width)))
+    ix = np.clip(((x - x_range[0]) / bin_width).astype(int), 0, nx - 1)
+    iz = np.clip(((z - z0) / bin_width).astype(int), 0, nz - 1)
+    top = np.zeros((nx, nz))
+    np.maximum.at(top, (ix, iz), y + r - floor_y)
+    return z0 + (np.arange(nz) + 0.5) * bin_width, top

@@ -237,10 +237,14 @@ class DumpProbe(Probe):
         return [depth, radius, speed, bottom_surge_radius(model.fluid, self.x0),
                 air.sum() / n, dep.sum() / n, sus.sum() / n]
 
-    def summarise(self, t, values, model, table):
+    def mound_now(self, model):
+        """(the mound's numbers, its thickness profile or map) of the deposited particles, or None."""
         pos, vel, r = self._state(model)
         _, dep, _ = classify(pos, vel, self.surface_y)
-        m = mound(pos, r, dep, self.floor_y, self.bin_width, self.diameter, self.x_range, self.slab_depth)
+        return mound(pos, r, dep, self.floor_y, self.bin_width, self.diameter, self.x_range, self.slab_depth)
+
+    def summarise(self, t, values, model, table):
+        m = self.mound_now(model)
         i = int(np.argmax(values[:, 2])) if len(values) else 0
         out = {"cloud": {"descent_speed_max_m_s": float(values[i, 2]) if len(values) else 0.0,
                          "t_of_descent_speed_max_s": float(t[i]) if len(t) else 0.0,

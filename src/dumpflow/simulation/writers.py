@@ -198,6 +198,53 @@ class FiguresWriter(Writer):
                       sim.final_particles(), frames.frames if frames else [])
 
 
+class DumpWriter(Writer):
+    """The mound at the end as files: ``deposit_profile.csv`` (x, thickness), in 3D also
+    ``deposit_map.nc`` (thickness over x and z, netCDF through xarray); with ``figures``,
+    ``figures/cloud.png`` and ``figures/mound.png`` (``plotting.dump``)."""
+
+    name = "dump"
+
+    def __init__(self, probe, figures: bool):
+        self.probe, self.figures = probe, bool(figures)
+
+    def finish(self, sim):
+        found = self.probe.mound_now(sim.model)
+        if found is not None:
+            numbers, profile = found
+            write_csv(sim.out / "deposit_profile.csv", ["x_m", "thickness_m"],
+                      [[float(a), float(b)] for a, b in zip(profile["x_m"], profile["thickness_m"])])
+            if "thickness_map_m" in profile:
+                self._write_map(sim.out / "deposit_map.nc", profile, sim.info.name)
+        if self.figures and sim.status in ("completed", "interrupted", "diverged"):
+            from ..plotting.dump import draw_cloud, draw_mound
+            ts = sim.writer("timeseries")
+            draw_cloud(sim.out / "figures" / "cloud.png", sim.info.name, ts.table(sim.model)[1])
+            if found is not None:
+                draw_mound(sim.out / "figures" / "mound.png", sim.info.name, profile, numbers)
+
+    @staticmethod
+    def _write_map(path, profile, name):
+        import os
+        import tempfile
+        import xarray as xr
+        from ..output.files import _UMASK
+        ds = xr.Dataset({"thickness": (("x", "z"), profile["thickness_map_m"],
+                                       {"units": "m", "long_name": "deposit thickness (top of the highest deposited "
+                                                                   "particle above the floor)"})},
+                        coords={"x": ("x", profile["x_m"], {"units": "m"}), "z": ("z", profile["z_m"], {"units": "m"})},
+                        attrs={"title": f"dumpflow {name}: deposit thickness map", "Conventions": "CF-1.8"})
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        try:
+            ds.to_netcdf(tmp, engine="h5netcdf")
+            os.chmod(tmp, 0o666 & ~_UMASK)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+
+
 def take_snapshot(sim) -> dict:
     """The state the paper's figures show, at the current time (2D: the x-y plane; 3D: the middle z slice)."""
     snap = {"t": float(sim.model.time)}
