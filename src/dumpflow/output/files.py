@@ -89,6 +89,21 @@ def write_csv(path, header: list[str], rows: list[list]) -> Path:
     return write_atomic(path, buf.getvalue())
 
 
+def write_netcdf(ds, path) -> Path:
+    """An xarray Dataset as netCDF-4 (h5netcdf), through a temporary file and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf")
+        os.chmod(tmp, 0o666 & ~_UMASK)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
 def write_npz(path, snapshots: list[dict]) -> None:
     """Snapshots as one .npz (keys ``s{i}_{name}``), written atomically."""
     import io

@@ -225,24 +225,14 @@ class DumpWriter(Writer):
 
     @staticmethod
     def _write_map(path, profile, name):
-        import os
-        import tempfile
         import xarray as xr
-        from ..output.files import _UMASK
+        from ..output.files import write_netcdf
         ds = xr.Dataset({"thickness": (("x", "z"), profile["thickness_map_m"],
                                        {"units": "m", "long_name": "deposit thickness (top of the highest deposited "
                                                                    "particle above the floor)"})},
                         coords={"x": ("x", profile["x_m"], {"units": "m"}), "z": ("z", profile["z_m"], {"units": "m"})},
                         attrs={"title": f"dumpflow {name}: deposit thickness map", "Conventions": "CF-1.8"})
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        os.close(fd)
-        try:
-            ds.to_netcdf(tmp, engine="h5netcdf")
-            os.chmod(tmp, 0o666 & ~_UMASK)
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        write_netcdf(ds, path)
 
 
 def take_snapshot(sim) -> dict:

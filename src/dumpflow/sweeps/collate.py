@@ -13,15 +13,13 @@
 """
 from __future__ import annotations
 
-import os
-import tempfile
 import warnings
 from pathlib import Path
 
 import numpy as np
 
 from ..ensemble import flatten
-from ..output.files import _UMASK, write_csv
+from ..output.files import write_csv, write_netcdf
 from ..output.history import units_of
 from .plan import Plan, _word
 
@@ -122,27 +120,14 @@ def write_tables(outcome):
         rows.append([m.name, *[_cell(m.values[k]) for k in keys], "" if m.seed is None else m.seed,
                      r["status"] if r else "not run", *[vals.get(n, "") for n in names]])
     write_csv(out / "results.csv", ["member", *keys, "seed", "status", *names], rows)
-    _write_netcdf(ds, out / "results.nc")
+    write_netcdf(ds, out / "results.nc")
     st = statistics(ds)
     if st is not None:
-        _write_netcdf(st, out / "statistics.nc")
+        write_netcdf(st, out / "statistics.nc")
         frame = st.to_dataframe().reset_index()
         cols = [c for c in frame.columns if c not in names] + names
         write_csv(out / "statistics.csv", cols, [[_cell(v) for v in row] for row in frame[cols].itertuples(index=False)])
     return ds
-
-
-def _write_netcdf(ds, path: Path) -> None:
-    """Through a temporary file and a rename, like every output."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        ds.to_netcdf(tmp, engine="h5netcdf")
-        os.chmod(tmp, 0o666 & ~_UMASK)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def plot(outcome, ds, which: list[str] | None = None) -> list[Path]:
