@@ -18,13 +18,16 @@ def test_a_cloud_of_known_centroid_radius_and_speed():
     pos = np.c_[rng.normal(0.1, 0.02, n), rng.normal(0.05, 0.01, n), rng.normal(0.0, 0.02, n)]
     vel = np.c_[np.zeros(n), np.full(n, -0.3), np.zeros(n)]
     vel[:1000, 1] = -0.01                                   # a quarter at rest on the bed
-    air, dep, sus = classify(pos, vel, surface_y=0.2)
+    touching = np.zeros(n, bool)
+    touching[:1000] = True                                  # the ones at rest lie on the bed
+    air, dep, sus = classify(pos, vel, touching, surface_y=0.2)
     assert not air.any() and dep.sum() == 1000 and sus.sum() == 3000
+    assert classify(pos, vel, np.zeros(n, bool), 0.2)[1].sum() == 0      # at rest but touching nothing: released
     depth, radius, speed = cloud_numbers(pos, vel, sus, 0.2, dimension=3)
     assert depth == pytest.approx(0.15, abs=0.001) and speed == pytest.approx(0.3)
     assert radius == pytest.approx(0.02 * np.sqrt(2), rel=0.03)         # RMS of |(x, z)|, sigma 0.02 each
     assert cloud_numbers(pos, vel, sus, 0.2, dimension=2)[1] == pytest.approx(0.02, rel=0.03)
-    assert classify(pos + [0, 1, 0], vel, 0.2)[0].all()                 # above the water: in the air
+    assert classify(pos + [0, 1, 0], vel, touching, 0.2)[0].all()       # above the water: in the air
 
 
 def test_a_mound_of_known_height_footprint_slope_and_volume():

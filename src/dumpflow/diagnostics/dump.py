@@ -3,10 +3,12 @@ dumping literature (the cloud's descent and spreading, the bottom surge, the mou
 
 Each mobile particle is, at a time, one of
     in air      above the still-water level ``surface_y`` (in the hopper, or falling to the water)
-    deposited   below it and sinking or rising slower than ``rest_speed`` (0.05 m/s: a glass bead of
-                the cloud sinks at 0.3-0.5 m/s; one on the mound may still roll sideways, measured
-                in the 2D hopper at 1 s: a third of the mound's beads move faster than 0.05 m/s
-                in all, but hardly vertically)
+    deposited   below it, touching something (its contact force is not zero: the floor, a wall
+                or another bead) and sinking or rising slower than ``rest_speed`` (0.05 m/s: a
+                glass bead of the cloud sinks at 0.3-0.5 m/s; one on the mound may still roll
+                sideways, measured in the 2D hopper at 1 s: a third of the mound's beads move
+                faster than 0.05 m/s in all, but hardly vertically; a bead released from rest
+                in the water touches nothing and is not deposited)
     suspended   below it and not deposited: the cloud
 Cloud (the suspended particles): the depth of their centroid below ``surface_y`` [m], their horizontal
 radius (the RMS distance from their centroid: |x| in 2D, |(x, z)| in 3D) [m] and descent speed (-mean v_y)
@@ -29,11 +31,11 @@ REST_SPEED = 0.05       # [m/s]
 SURGE_SPEED = 0.01      # [m/s]
 
 
-def classify(pos, vel, surface_y: float, rest_speed: float = REST_SPEED):
-    """(in air, deposited, suspended) masks of the particles."""
+def classify(pos, vel, touching, surface_y: float, rest_speed: float = REST_SPEED):
+    """(in air, deposited, suspended) masks of the particles; ``touching`` marks those in contact."""
     wet = pos[:, 1] < surface_y
-    slow = np.abs(vel[:, 1]) < rest_speed
-    return ~wet, wet & slow, wet & ~slow
+    resting = (np.abs(vel[:, 1]) < rest_speed) & touching
+    return ~wet, wet & resting, wet & ~resting
 
 
 def cloud_numbers(pos, vel, suspended, surface_y: float, dimension: int):

@@ -227,20 +227,21 @@ class DumpProbe(Probe):
     def _state(self, model):
         p = model.dem.particles
         live = p.mobile & p.active
-        return p.pos[live], p.vel[live], p.radius[live]
+        touching = (p.contact_force[live] ** 2).sum(axis=1) > 0.0
+        return p.pos[live], p.vel[live], p.radius[live], touching
 
     def sample(self, model):
-        pos, vel, _ = self._state(model)
+        pos, vel, _, touching = self._state(model)
         n = max(len(pos), 1)
-        air, dep, sus = classify(pos, vel, self.surface_y)
+        air, dep, sus = classify(pos, vel, touching, self.surface_y)
         depth, radius, speed = cloud_numbers(pos, vel, sus, self.surface_y, self.dimension)
         return [depth, radius, speed, bottom_surge_radius(model.fluid, self.x0),
                 air.sum() / n, dep.sum() / n, sus.sum() / n]
 
     def mound_now(self, model):
         """(the mound's numbers, its thickness profile or map) of the deposited particles, or None."""
-        pos, vel, r = self._state(model)
-        _, dep, _ = classify(pos, vel, self.surface_y)
+        pos, vel, r, touching = self._state(model)
+        _, dep, _ = classify(pos, vel, touching, self.surface_y)
         return mound(pos, r, dep, self.floor_y, self.bin_width, self.diameter, self.x_range, self.slab_depth)
 
     def summarise(self, t, values, model, table):
