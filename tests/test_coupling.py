@@ -221,6 +221,8 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     assert 'WholeExtent="0 90 0 30 0 1"' in head and 'Name="water_fraction"' in head and 'Name="velocity"' in head
     head = (pv / "particles_00001.vtu").read_bytes()[:3000].decode("latin-1")
     assert 'NumberOfPoints="700"' in head and 'Name="contact_force"' in head
+    assert 'Name="id" NumberOfComponents="1" type="Int64"' in head                # integers as integers
+    assert 'Name="fixed" NumberOfComponents="1" type="Int32"' in head
     # dumpflow plot redraws the same figures from the outputs alone
     import shutil
     shutil.rmtree(tmp_path / "figures")

@@ -9,7 +9,8 @@ so an interrupted run leaves a series that opens, up to its last frame.
 Fields (cell data): ``water_fraction`` [-], ``void_fraction`` [-],
 ``pressure`` [Pa], ``velocity`` [m/s] (cell centres), ``k`` [m^2/s^2],
 ``epsilon`` [m^2/s^3].  Particles (point data): ``velocity`` [m/s],
-``diameter`` [m], ``contact_force`` [N], ``fixed`` [-].  Markers: positions only.
+``diameter`` [m], ``contact_force`` [N], ``fixed`` (0/1, Int32), ``id`` (Int64: the particle's index,
+the same in every frame).  Markers: positions and ``id`` (Int64).
 """
 from __future__ import annotations
 
@@ -66,14 +67,16 @@ class ParaViewSeries:
                 m = sim.markers.pos
                 name = self.folder / f"markers_{i:05d}.vtu"
                 _atomic_evtk(pointsToVTK, name, ".vtu", *(np.ascontiguousarray(m[:, d]) for d in range(3)),
-                             data={"id": np.arange(len(m), dtype=np.float64)})
+                             data={"id": np.arange(len(m), dtype=np.int64)})
                 self.frames["markers"].append((t, name.name))
         if sim.has_particles:
             p = sim.dem.particles
             data = {"velocity": tuple(np.ascontiguousarray(p.vel[:, d]) for d in range(3)),
                     "diameter": 2.0 * p.radius,
                     "contact_force": np.sqrt((p.contact_force ** 2).sum(axis=1)),
-                    "fixed": (~p.mobile).astype(np.float64)}
+                    # integers as integers; the id (the index in the particle set) follows a bead
+                    # from frame to frame (ParaView: Filters > Temporal Particles To Pathlines)
+                    "fixed": (~p.mobile).astype(np.int32), "id": np.arange(len(p), dtype=np.int64)}
             name = self.folder / f"particles_{i:05d}.vtu"
             _atomic_evtk(pointsToVTK, name, ".vtu", *(np.ascontiguousarray(p.pos[:, d]) for d in range(3)), data=data)
             self.frames["particles"].append((t, name.name))
