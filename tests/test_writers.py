@@ -50,7 +50,7 @@ def test_a_simulation_of_a_model_and_writers_without_a_case(tmp_path):
                                                          ("write", pytest.approx(0.13, abs=1e-12))]
     assert log.calls[0][0] == "start" and log.calls[-1][0] == "finish"
     assert [r[0] for r in ts.rows] == pytest.approx([0.0, 0.05, 0.1, 0.15, 0.2], abs=1e-12)
-    assert [s["t"] for s in shots.snapshots] == pytest.approx([0.1], abs=1e-12)
+    assert [s["t"] for s in shots.records()] == pytest.approx([0.1], abs=1e-12)
     assert summary["sim_time_s"] == pytest.approx(0.2) and abs(summary["water_volume_rel_error"]) < 1e-6
     assert (tmp_path / "timeseries.csv").exists() and (tmp_path / "snapshots.npz").exists()
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")

@@ -144,7 +144,10 @@ def build_probes(case: Case, model) -> list:
     """What the time series records and the summary sums up (``diagnostics.probes``)."""
     from ..diagnostics import probes as pr
     out: list = []
+    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
     if case.particles is not None:
+        p = model.dem.particles
+        diam = 2.0 * float(p.radius[p.mobile].max())                  # the largest mobile particle [m]
         out.append(pr.ParticleProbe())
         if "contact_extent" in case.metrics:
             out.append(pr.ContactExtentProbe())
@@ -161,23 +164,18 @@ def build_probes(case: Case, model) -> list:
         ins = case.particles.insertion
         x0 = 0.5 * (ins.lower[0] + ins.upper[0])                       # the release axis
         z0 = 0.5 * (ins.lower[2] + ins.upper[2]) if case.dimension == 3 else None
-        p = model.dem.particles
-        diam = 2.0 * float(p.radius[p.mobile].max())
-        lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
         floor = case.deposit.floor_y if case.deposit is not None else case.fluid_box()[0][1]
         surface = case.fluid_box()[0][1] + column_level(model.fluid, x0, z0)   # the still-water level [m]
         out.append(pr.DumpProbe(surface, x0, floor, diam, diam, (lo[0], hi[0]),
                                 case.dimension, model.slab_depth))
     if case.particles is not None:          # the end-of-run metrics: probes without columns
-        lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
         if "bed" in case.metrics:
             ext = hi - lo
             out.append(pr.BedProbe(lo[1], ext[0] * ext[2], case.dimension))     # the x-z cross-section [m^2]
         if "terminal_velocity" in case.metrics:
             out.append(pr.TerminalVelocityProbe())
         if "deposit" in case.metrics and case.deposit is not None:
-            d, p = case.deposit, model.dem.particles
-            diam = 2.0 * float(p.radius[p.mobile].max())
+            d = case.deposit
             top = d.max_y if d.max_y is not None else (case.fluid_box()[1][1] if case.fluid else hi[1])
             out.append(pr.DepositProbe(d.floor_y, top, d.bin_width or diam, d.min_thickness or diam, (lo[0], hi[0])))
     return out

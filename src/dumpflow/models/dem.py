@@ -9,6 +9,8 @@ Python runs between DEM steps.  It keeps the contract of ``models.contract``;
 """
 from __future__ import annotations
 
+import time as _time
+
 import numpy as np
 
 from .._numba import use_threads_for
@@ -100,7 +102,6 @@ class DEMModel:
     # -- the step ------------------------------------------------------------------
     def advance_to(self, t: float) -> None:
         """DEM steps up to time t [s] (to the nearest step), then the end-of-step callbacks."""
-        import time as _time
         t0 = _time.perf_counter()
         self.step(max(0, int(round((t - self.time) / self.dt))))
         self.phase_time["dem steps"] += _time.perf_counter() - t0

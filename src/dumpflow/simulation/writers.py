@@ -81,53 +81,50 @@ class TimeseriesWriter(Writer):
         self.rows = records
 
 
-class SnapshotWriter(Writer):
-    """The state the paper's figures show, at the listed times (``snapshots.npz``)."""
+class _RecordsWriter(Writer):
+    """Takes one record (a dict of arrays) at each of its times, ``take(sim)``, and writes them
+    all as ``file`` (npz) at the end; ``at_start`` also at t = 0."""
 
-    name = "snapshots"
-
-    def __init__(self, times):
-        self.times = tuple(times)
-        self.snapshots: list[dict] = []
-
-    def write(self, sim):
-        self.snapshots.append(take_snapshot(sim))
-
-    def finish(self, sim):
-        if self.snapshots:
-            write_npz(sim.out / "snapshots.npz", self.snapshots)
-
-    def records(self):
-        return self.snapshots
-
-    def load(self, records):
-        self.snapshots = records
-
-
-class FrameWriter(Writer):
-    """Light frames of the animation (``frames.npz``), from t = 0 every ``animation_interval``."""
-
-    name = "frames"
+    file = ""
+    at_start = False
 
     def __init__(self, times):
-        self.times = tuple(t for t in times if t > 0)
-        self.frames: list[dict] = []
+        self.times = tuple(t for t in times if t > 0) if self.at_start else tuple(times)
+        self.items: list[dict] = []
+
+    @staticmethod
+    def take(sim) -> dict:
+        raise NotImplementedError
 
     def start(self, sim):
-        self.frames = [take_frame(sim)]
+        self.items = [self.take(sim)] if self.at_start else []
 
     def write(self, sim):
-        self.frames.append(take_frame(sim))
+        self.items.append(self.take(sim))
 
     def finish(self, sim):
-        if self.frames:
-            write_npz(sim.out / "frames.npz", self.frames)
+        if self.items:
+            write_npz(sim.out / self.file, self.items)
 
     def records(self):
-        return self.frames
+        return self.items
 
     def load(self, records):
-        self.frames = records
+        self.items = records
+
+
+class SnapshotWriter(_RecordsWriter):
+    """The state the paper's figures show, at the listed times (``snapshots.npz``)."""
+
+    name, file = "snapshots", "snapshots.npz"
+    take = staticmethod(lambda sim: take_snapshot(sim))
+
+
+class FrameWriter(_RecordsWriter):
+    """Light frames of the animation (``frames.npz``), from t = 0 every ``animation_interval``."""
+
+    name, file, at_start = "frames", "frames.npz", True
+    take = staticmethod(lambda sim: take_frame(sim))
 
 
 class ParaViewWriter(Writer):
@@ -194,8 +191,8 @@ class FiguresWriter(Writer):
             return
         from ..plotting.figures import write_figures
         ts, snaps, frames = sim.writer("timeseries"), sim.writer("snapshots"), sim.writer("frames")
-        write_figures(sim.out / "figures", self.case, ts.header, ts.rows, snaps.snapshots if snaps else [],
-                      sim.final_particles(), frames.frames if frames else [])
+        write_figures(sim.out / "figures", self.case, ts.header, ts.rows, snaps.records() if snaps else [],
+                      sim.final_particles(), frames.records() if frames else [])
 
 
 class DumpWriter(Writer):
