@@ -36,7 +36,8 @@ def test_contact_kernel_matches_numpy_reference(law):
     p, rng = random_pack()
     skin = 0.0005
     grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p))
-    nl = grid.build(p.arrays(), empty_neighbor_list(len(p)))
+    walls, _ = wall_arrays(WALLS)
+    nl = grid.build(p.arrays(), empty_neighbor_list(len(p)), walls)
     owner = np.repeat(np.arange(len(p)), np.diff(nl.offsets))
     key = {(a, b): s for a, b, s in zip(owner, nl.index, range(len(nl.index)))}
     pairs = np.array([(s, key[(b, a)]) for (a, b), s in key.items() if a < b and (b, a) in key])
@@ -44,8 +45,11 @@ def test_contact_kernel_matches_numpy_reference(law):
     # random histories, opposite in the two entries of a pair as the kernel keeps them
     nl.history[:] = rng.normal(0, 2e-5, nl.history.shape)
     nl.history[s2] = -nl.history[s1]
-    walls, _ = wall_arrays(WALLS)
-    wall_hist = rng.normal(0, 2e-5, (len(p), len(walls.kind), 3))
+    # random wall histories where the list names the wall (elsewhere a history is 0: no contact)
+    listed = np.zeros((len(p), len(walls.kind)), bool)
+    for i in range(len(p)):
+        listed[i, nl.wall_index[nl.wall_offsets[i]:nl.wall_offsets[i + 1]]] = True
+    wall_hist = rng.normal(0, 2e-5, (len(p), len(walls.kind), 3)) * listed[..., None]
     hist0, whist0 = nl.history.copy(), wall_hist.copy()
     dt = 1e-5
     g = np.array([0, -9.81, 0])
@@ -109,18 +113,27 @@ def test_neighbor_list_matches_brute_force_and_keeps_history():
     p, rng = random_pack(400, seed=3)
     skin = 0.0004
     grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p))
-    nl = grid.build(p.arrays(), empty_neighbor_list(len(p)))
+    walls, _ = wall_arrays(WALLS)
+    nl = grid.build(p.arrays(), empty_neighbor_list(len(p)), walls)
     d = np.linalg.norm(p.pos[:, None] - p.pos[None], axis=2)
     cut = p.radius[:, None] + p.radius[None] + skin
+    n_walls = 0
     for i in range(len(p)):
         listed = set(nl.index[nl.offsets[i]:nl.offsets[i + 1]])
         expect = set(np.flatnonzero((d[i] < cut[i]) & (np.arange(len(p)) != i))) if p.mobile[i] else set()
         assert listed == expect
+        # the walls within radius + skin, in wall order
+        near = [w for w in range(len(walls.kind))
+                if ref.closest_point(walls.kind[w], walls.point[w], walls.normal[w],
+                                     walls.verts[w, :walls.nverts[w]], p.pos[i])[1] < p.radius[i] + skin]
+        assert list(nl.wall_index[nl.wall_offsets[i]:nl.wall_offsets[i + 1]]) == (near if p.mobile[i] else [])
+        n_walls += len(near) if p.mobile[i] else 0
+    assert n_walls > 50
     nl.history[:] = rng.normal(size=nl.history.shape)
     before = {(i, j): nl.history[s].copy() for i in range(len(p))
               for s, j in zip(range(nl.offsets[i], nl.offsets[i + 1]), nl.index[nl.offsets[i]:nl.offsets[i + 1]])}
     p.pos += rng.normal(0, 1e-4, p.pos.shape)        # move, then rebuild
-    nl2 = grid.build(p.arrays(), nl)
+    nl2 = grid.build(p.arrays(), nl, walls)
     kept = 0
     for i in range(len(p)):
         for s in range(nl2.offsets[i], nl2.offsets[i + 1]):

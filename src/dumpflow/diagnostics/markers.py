@@ -8,22 +8,40 @@ from __future__ import annotations
 import numpy as np
 
 from .._numba import njit, njit_parallel, prange, use_threads_for
-from ..coupling.interpolation import point_weights
+from ..coupling.interpolation import face_and_centre_weights
 
 
 @njit
-def _component_at(x, y, z, u, ax, ay, az, g, flat):
-    """One velocity component, linear between its faces, at a point (no allocation)."""
-    gx, gy, gz = g
-    i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(ax, ay, az, x, y, z, flat)
+def _linear(u, i0, i1, wi, j0, j1, wj, k0, k1, wk, gx, gy, gz, flat):
+    """u interpolated linearly between the nodes (i, j, k) with the weights of node 1
+    (padded by the ghost widths gx, gy, gz)."""
     if flat:
-        return ((1 - wx) * ((1 - wy) * u[i0 + gx, j0 + gy, 0] + wy * u[i0 + gx, j1 + gy, 0])
-                + wx * ((1 - wy) * u[i1 + gx, j0 + gy, 0] + wy * u[i1 + gx, j1 + gy, 0]))
-    v = 0.0
-    for a, wa in ((i0, 1.0 - wx), (i1, wx)):
-        for b, wb in ((j0, 1.0 - wy), (j1, wy)):
-            v += wa * wb * ((1 - wz) * u[a + gx, b + gy, k0 + gz] + wz * u[a + gx, b + gy, k1 + gz])
-    return v
+        return ((1 - wi) * ((1 - wj) * u[i0 + gx, j0 + gy, 0] + wj * u[i0 + gx, j1 + gy, 0])
+                + wi * ((1 - wj) * u[i1 + gx, j0 + gy, 0] + wj * u[i1 + gx, j1 + gy, 0]))
+    a, b = k0 + gz, k1 + gz
+    lo = ((1 - wi) * ((1 - wj) * u[i0 + gx, j0 + gy, a] + wj * u[i0 + gx, j1 + gy, a])
+          + wi * ((1 - wj) * u[i1 + gx, j0 + gy, a] + wj * u[i1 + gx, j1 + gy, a]))
+    hi = ((1 - wi) * ((1 - wj) * u[i0 + gx, j0 + gy, b] + wj * u[i0 + gx, j1 + gy, b])
+          + wi * ((1 - wj) * u[i1 + gx, j0 + gy, b] + wj * u[i1 + gx, j1 + gy, b]))
+    return (1 - wk) * lo + wk * hi
+
+
+@njit
+def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
+    """The water velocity at a point, each component linear between its own faces
+    (u0 on x faces and y, z centres, ...); one search per axis serves all three."""
+    gx, gy, gz = g[0], g[1], g[2]
+    fi0, fi1, fwi, ci0, ci1, cwi = face_and_centre_weights(fx, cx, x)
+    fj0, fj1, fwj, cj0, cj1, cwj = face_and_centre_weights(fy, cy, y)
+    if flat:
+        fk0 = fk1 = ck0 = ck1 = 0
+        fwk = cwk = 0.0
+    else:
+        fk0, fk1, fwk, ck0, ck1, cwk = face_and_centre_weights(fz, cz, z)
+    a0 = _linear(u0, fi0, fi1, fwi, cj0, cj1, cwj, ck0, ck1, cwk, gx, gy, gz, flat)
+    a1 = _linear(u1, ci0, ci1, cwi, fj0, fj1, fwj, ck0, ck1, cwk, gx, gy, gz, flat)
+    a2 = 0.0 if flat else _linear(u2, ci0, ci1, cwi, cj0, cj1, cwj, fk0, fk1, fwk, gx, gy, gz, flat)
+    return a0, a1, a2
 
 
 @njit_parallel
@@ -31,13 +49,9 @@ def advect_markers(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
     """Heun's step for every marker (independent: a parallel loop), clamped to the grid."""
     for m in prange(pos.shape[0]):
         x, y, z = pos[m, 0], pos[m, 1], pos[m, 2]
-        a0 = _component_at(x, y, z, u0, fx, cy, cz, g, flat)
-        a1 = _component_at(x, y, z, u1, cx, fy, cz, g, flat)
-        a2 = 0.0 if flat else _component_at(x, y, z, u2, cx, cy, fz, g, flat)
-        xp, yp, zp = x + dt * a0, y + dt * a1, z + dt * a2
-        b0 = _component_at(xp, yp, zp, u0, fx, cy, cz, g, flat)
-        b1 = _component_at(xp, yp, zp, u1, cx, fy, cz, g, flat)
-        b2 = 0.0 if flat else _component_at(xp, yp, zp, u2, cx, cy, fz, g, flat)
+        a0, a1, a2 = velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat)
+        b0, b1, b2 = velocity_at(x + dt * a0, y + dt * a1, z + dt * a2, u0, u1, u2,
+                                 cx, cy, cz, fx, fy, fz, g, flat)
         pos[m, 0] = min(max(x + 0.5 * dt * (a0 + b0), fx[0]), fx[-1])
         pos[m, 1] = min(max(y + 0.5 * dt * (a1 + b1), fy[0]), fy[-1])
         pos[m, 2] = min(max(z + 0.5 * dt * (a2 + b2), fz[0]), fz[-1])

@@ -73,7 +73,7 @@ class DEMModel:
         self.tmask, self.rmask = motion_masks(self.dimension)
         self.grid = CellGrid(self.lower, self.upper, float(p.radius.max()), self.skin, len(p))
         self.wall_hist = np.zeros((len(p), len(self.wall_arrays.kind), 3))
-        self.neighbors = self.grid.build(p.arrays(), empty_neighbor_list(len(p)))
+        self.neighbors = self.grid.build(p.arrays(), empty_neighbor_list(len(p)), self.wall_arrays)
         self.time = 0.0
         self.steps = 0
         self.rebuilds = 1

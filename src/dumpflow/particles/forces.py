@@ -7,6 +7,7 @@ The kernel gathers: particle i loops over its own neighbour list and walls
 and writes only its own force, torque and history entries.  Each pair is
 therefore evaluated twice, once from each side, with formulas written so
 that the two results are exact negatives (Newton's third law to round-off).
+The walls tested are those the neighbour list names near the particle.
 The contact law and rolling law are pointwise functions chosen by the type of
 their parameter tuples (``law_dispatcher``); Numba compiles one kernel per
 combination, so the loop never branches on the model.
@@ -57,8 +58,8 @@ def contact_forces(p, nl, walls, wall_hist, law_p, roll_p, dt, gravity,
     every mobile, active particle; update the tangential histories."""
     pos, vel, om, rad = p.pos, p.vel, p.omega, p.radius
     n = pos.shape[0]
-    nw = walls.kind.shape[0]
     offsets, index, hist = nl.offsets, nl.index, nl.history
+    wall_offsets, wall_index = nl.wall_offsets, nl.wall_index
     for i in prange(n):
         if not (p.mobile[i] and p.active[i]):
             continue
@@ -92,7 +93,8 @@ def contact_forces(p, nl, walls, wall_hist, law_p, roll_p, dt, gravity,
             hist[s, 0] = c[6]
             hist[s, 1] = c[7]
             hist[s, 2] = c[8]
-        for w in range(nw):
+        for s in range(wall_offsets[i], wall_offsets[i + 1]):
+            w = wall_index[s]
             if not walls.enabled[w]:
                 wall_hist[i, w, 0] = 0.0
                 wall_hist[i, w, 1] = 0.0

@@ -12,6 +12,12 @@ The tangential history of a contact is stored per list entry; a rebuild
 copies it to the pair's new entry, so contacts keep their spring across
 rebuilds.  Lists are compressed rows: ``offsets[i]:offsets[i+1]`` indexes
 ``index`` (the neighbour ids) and ``history`` (xi, 3 components, [m]).
+
+The walls near a particle are listed the same way (``wall_offsets``,
+``wall_index``: every wall whose closest point lies within radius + skin, in
+wall order, enabled or not): the walls do not move, so the skin argument holds
+for them too.  Testing every wall against every particle each step was half
+of the contact kernel in the 2D hopper (6 walls, 700 beads: 175 -> 90 us).
 """
 from __future__ import annotations
 
@@ -21,12 +27,14 @@ from collections import namedtuple
 import numpy as np
 
 from .._numba import njit, njit_parallel, prange
+from .walls import wall_direction
 
-NeighborList = namedtuple("NeighborList", "offsets index history ref_pos")
+NeighborList = namedtuple("NeighborList", "offsets index history ref_pos wall_offsets wall_index")
 
 
 def empty_neighbor_list(n: int) -> NeighborList:
-    return NeighborList(np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((n, 3)))
+    return NeighborList(np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((n, 3)),
+                        np.zeros(n + 1, np.int64), np.zeros(0, np.int64))
 
 
 @njit
@@ -88,8 +96,21 @@ def _scan_cells(i, p, start, items, lo, inv_h, nc, skin, out, k):
     return count
 
 
+@njit
+def _scan_walls(i, p, walls, skin, out, k):
+    """Count (k < 0) or write into out from k the walls within radius + skin of particle i."""
+    count = 0
+    for w in range(walls.kind.shape[0]):
+        _, _, _, dist = wall_direction(w, walls, p.pos[i, 0], p.pos[i, 1], p.pos[i, 2])
+        if dist < p.radius[i] + skin:
+            if k >= 0:
+                out[k + count] = w
+            count += 1
+    return count
+
+
 @njit_parallel
-def _build(p, old, lo, inv_h, nc, skin):
+def _build(p, old, lo, inv_h, nc, skin, walls):
     n = p.pos.shape[0]
     start, items = bin_particles(p.pos, p.active, lo, inv_h, nc)
     counts = np.zeros(n + 1, np.int64)
@@ -114,7 +135,17 @@ def _build(p, old, lo, inv_h, nc, skin):
                         history[s, 1] = old.history[t, 1]
                         history[s, 2] = old.history[t, 2]
                         break
-    return NeighborList(offsets, index, history, p.pos.copy())
+    wcounts = np.zeros(n + 1, np.int64)
+    for i in prange(n):
+        if p.mobile[i] and p.active[i]:
+            wcounts[i + 1] = _scan_walls(i, p, walls, skin, dummy, -1)
+    for i in range(n):
+        wcounts[i + 1] += wcounts[i]
+    wall_index = np.empty(wcounts[n], np.int64)
+    for i in prange(n):
+        if wcounts[i + 1] > wcounts[i]:
+            _scan_walls(i, p, walls, skin, wall_index, wcounts[i])
+    return NeighborList(offsets, index, history, p.pos.copy(), wcounts, wall_index)
 
 
 class CellGrid:
@@ -137,8 +168,8 @@ class CellGrid:
                 break
             self.size *= 1.25
 
-    def build(self, p, old: NeighborList) -> NeighborList:
-        return _build(p, old, self.lower, 1.0 / self.size, self.shape, self.skin)
+    def build(self, p, old: NeighborList, walls) -> NeighborList:
+        return _build(p, old, self.lower, 1.0 / self.size, self.shape, self.skin, walls)
 
 
 build_neighbor_list = _build

@@ -28,7 +28,7 @@ def advance(nsteps, p, nl, walls, wall_hist, law_p, roll_p, dt, gravity, externa
     for step in range(nsteps):
         # phase 1: neighbours
         if need:
-            nl = _build(p, nl, cell_lo, inv_h, nc, skin)
+            nl = _build(p, nl, cell_lo, inv_h, nc, skin, walls)
             rebuilds += 1
         # phase 2: contacts
         contact_forces(p, nl, walls, wall_hist, law_p, roll_p, dt, gravity,
@@ -42,6 +42,6 @@ def advance(nsteps, p, nl, walls, wall_hist, law_p, roll_p, dt, gravity, externa
         if bad >= 0:
             return nl, step + 1, rebuilds, n_lost, bad
     if need:
-        nl = _build(p, nl, cell_lo, inv_h, nc, skin)
+        nl = _build(p, nl, cell_lo, inv_h, nc, skin, walls)
         rebuilds += 1
     return nl, nsteps, rebuilds, n_lost, -1

@@ -20,8 +20,12 @@ from ..output.files import write_atomic
 
 
 def _save(fig, path: Path) -> None:
+    # a tight layout fits the labels in one drawing; bbox_inches="tight" drew every
+    # figure twice (hopper snapshot: 140 -> 110 ms)
+    if fig.get_layout_engine() is None:
+        fig.set_layout_engine("tight")
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=110)
     write_atomic(path, buf.getvalue())
 
 
@@ -42,25 +46,62 @@ def _beads(ax, snap, color="sienna", size=4):
 
 def write_animation(path: Path, case, frames) -> Path:
     """figures/animation.gif: water and beads over time (Pillow, bundled with matplotlib:
-    no system ffmpeg needed)."""
+    no system ffmpeg needed).
+
+    The axes, ticks and labels are drawn once; each frame only updates the water's
+    mesh, the beads' positions and the title and redraws those artists over the saved
+    background (blitting).  Redrawing the whole figure per frame, ticks and text
+    included, took 8.8 s for the 51 frames of the 2D hopper, ~100 ms a frame.
+    """
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from PIL import Image
     lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
     fig, ax = plt.subplots(figsize=(8, 3.4))
-
-    def draw(i):
-        ax.clear()
-        fr = frames[i]
-        _water(ax, fr)
-        _beads(ax, fr, size=3)
-        ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]",
-               title=f"{case.name}, t = {fr['t']:.2f} s")
-        ax.set_aspect("equal")
-    anim = FuncAnimation(fig, draw, frames=len(frames))
+    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
+    ax.set_aspect("equal")
+    first = frames[0]
+    moving = []
+    if "water_fraction" in first:
+        X, Y = np.meshgrid(first["x_faces"], first["y_faces"], indexing="ij")
+        water = ax.pcolormesh(X, Y, first["water_fraction"], cmap="Blues", vmin=0, vmax=1.4, shading="flat",
+                              animated=True)
+        moving.append(water)
+    if "particles" in first:
+        beads = ax.scatter([], [], s=3, c="sienna", lw=0, animated=True)
+        fixed = ax.scatter([], [], s=3, c="k", lw=0, animated=True)
+        moving += [beads, fixed]
+    title = ax.set_title(" ", animated=True)
+    moving.append(title)
+    fig.tight_layout()
+    fig.canvas.draw()
+    background = fig.canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for fr in frames:
+        fig.canvas.restore_region(background)
+        if "water_fraction" in fr:
+            water.set_array(fr["water_fraction"])
+        if "particles" in fr:
+            p, mob = fr["particles"], fr["mobile"]
+            beads.set_offsets(p[mob, :2])
+            fixed.set_offsets(p[~mob, :2])
+        title.set_text(f"{case.name}, t = {fr['t']:.2f} s")
+        for art in moving:
+            ax.draw_artist(art)
+        fig.canvas.blit(fig.bbox)
+        images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()))
+    plt.close(fig)
     tmp = path.with_name(f".{path.name}.tmp.gif")
     path.parent.mkdir(parents=True, exist_ok=True)
-    anim.save(tmp, writer=PillowWriter(fps=10))
-    plt.close(fig)
+    # one palette for every frame (from the first, middle and last: the colours do not
+    # change): mapping a frame onto it is ~10x faster than quantising each frame afresh
+    # (1.0 s of 2.2 s for the hopper's 51 frames) and the colours do not flicker
+    picks = [images[0], images[len(images) // 2], images[-1]]
+    strip = Image.new("RGB", (picks[0].width, picks[0].height * len(picks)))
+    for k, im in enumerate(picks):
+        strip.paste(im, (0, k * im.height))
+    palette = strip.quantize(colors=255)
+    frames_p = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
+    frames_p[0].save(tmp, save_all=True, append_images=frames_p[1:], duration=100, loop=0)
     import os
     os.replace(tmp, path)
     return path
