@@ -2,12 +2,21 @@
 (the paper used about 38,000).  They follow the fluid velocity interpolated
 linearly from the staggered faces, by Heun's method (explicit trapezoid)
 each fluid step, and are kept inside the grid; they act on nothing.
+
+Because they act on nothing, their step runs in a background thread while the
+model goes on with the next step (its DEM sub-steps need no marker), on a copy
+of the step's velocity; whoever reads ``pos`` waits for it.  In the 2D hopper
+the markers were 2.2 s of an 8 s run on one core while the second core idled.
+The kernel is serial: the thread is the parallelism (and OpenMP teams started
+from two threads at once are not safe on every threading layer).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .._numba import njit, njit_parallel, prange, use_threads_for
+from concurrent.futures import ThreadPoolExecutor
+
+from .._numba import njit
 from ..coupling.interpolation import face_and_centre_weights
 
 
@@ -44,10 +53,10 @@ def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
     return a0, a1, a2
 
 
-@njit_parallel
+@njit
 def advect_markers(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
-    """Heun's step for every marker (independent: a parallel loop), clamped to the grid."""
-    for m in prange(pos.shape[0]):
+    """Heun's step for every marker, clamped to the grid."""
+    for m in range(pos.shape[0]):
         x, y, z = pos[m, 0], pos[m, 1], pos[m, 2]
         a0, a1, a2 = velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat)
         b0, b1, b2 = velocity_at(x + dt * a0, y + dt * a1, z + dt * a2, u0, u1, u2,
@@ -73,16 +82,47 @@ class Markers:
             lo, w = f[pick[:, d]], np.diff(f)[pick[:, d]]
             # on a flat axis at its lower face, where the particles of a 2D case are
             pos[:, d] = lo + w * (rng.random(len(pick)) if gr.active[d] else 0.0)
-        self.pos = np.ascontiguousarray(pos)
+        self._pos = np.ascontiguousarray(pos)
         self._args = (*(np.ascontiguousarray(c) for c in gr.centres), *(np.ascontiguousarray(f) for f in gr.faces),
                       np.array(gr.g), gr.flat_z)
+        self._pending = None            # the step running in the background, if any
 
     name = "markers"
 
+    @property
+    def pos(self) -> np.ndarray:
+        """Positions [m] (count, 3), once the step in the background is done."""
+        self.wait()
+        return self._pos
+
+    def wait(self) -> None:
+        """Wait for the step in the background (its error, if any, is raised here)."""
+        if self._pending is not None:
+            job, self._pending = self._pending, None
+            job.result()
+
+    def checkpoint_state(self) -> dict:
+        """What a checkpoint stores: the positions (the background step done first)."""
+        return {"_pos": self.pos, "_pending": None}
+
     def __call__(self, model, dt):
-        """The end-of-step callback (``models.contract``): carried by the fluid over the step."""
-        self.advect(model.fluid, dt)
+        """The end-of-step callback (``models.contract``): carried by the fluid over the step,
+        in the background (the velocity copied: the next step changes it in place)."""
+        self.wait()
+        vel = tuple(v.copy() for v in model.fluid.state.vel)
+        self._pending = _worker().submit(advect_markers, self._pos, dt, *vel, *self._args)
 
     def advect(self, fluid, dt):
-        use_threads_for(len(self.pos))
-        advect_markers(self.pos, dt, *fluid.state.vel, *self._args)
+        """One step now, in this thread."""
+        self.wait()
+        advect_markers(self._pos, dt, *fluid.state.vel, *self._args)
+
+
+_pool: ThreadPoolExecutor | None = None
+
+
+def _worker() -> ThreadPoolExecutor:
+    global _pool
+    if _pool is None:
+        _pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dumpflow-markers")
+    return _pool

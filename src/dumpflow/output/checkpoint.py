@@ -36,7 +36,7 @@ from ..errors import DumpflowError
 
 # 2: the state's names follow the model's (``void_fraction`` for ``alpha``, the models/ room): a
 # format-1 file would pour into attributes that no longer exist, so it is refused, not half-restored
-FORMAT = 2
+FORMAT = 3
 NAME = "checkpoint.npz"
 
 
@@ -85,7 +85,9 @@ def _tree(obj, arrays, path, _open):
             dataclasses.is_dataclass(obj) and obj.__dataclass_params__.frozen):
         return {"$skip": type(obj).__name__}           # parameters: rebuilt from the case
     if hasattr(obj, "__dict__"):
-        return {"$o": {k: sub(v, f"{path}.{k}") for k, v in vars(obj).items()}}
+        # an object with work in flight (the markers' background step) names its state itself
+        state = obj.checkpoint_state() if hasattr(obj, "checkpoint_state") else vars(obj)
+        return {"$o": {k: sub(v, f"{path}.{k}") for k, v in state.items()}}
     raise DumpflowError(f"checkpoint: cannot store {path} of type {type(obj).__name__} (internal error)")
 
 

@@ -3,11 +3,18 @@
     F_i = m_i g + F_ext,i + sum_j F_ij + sum_walls F_iw
     T_i = sum_j (r_i n_ij) x F_t,ij + M_roll,ij
 
-The kernel gathers: particle i loops over its own neighbour list and walls
-and writes only its own force, torque and history entries.  Each pair is
-therefore evaluated twice, once from each side, with formulas written so
-that the two results are exact negatives (Newton's third law to round-off).
-The walls tested are those the neighbour list names near the particle.
+Two passes over the neighbour lists, both parallel without locks:
+
+1. **pairs**: each pair once, by the particle of lower index (a pair with a fixed
+   particle by the mobile one), written to both of its list entries: the force,
+   torque and tangential history of each side.  The formulas are written so that
+   the view from j (n, v_t and xi negated) is exactly the negated result
+   (Newton's third law to round-off), so j's entry is filled from i's
+   evaluation bit for bit as j would have computed it.  Evaluating each pair from
+   both sides, as this kernel did before, cost twice the contact law.
+2. **sums**: each particle adds its entries in list order, then the walls the
+   list names, gravity and the external force; it writes only itself.
+
 The contact law and rolling law are pointwise functions chosen by the type of
 their parameter tuples (``law_dispatcher``); Numba compiles one kernel per
 combination, so the loop never branches on the model.
@@ -48,7 +55,14 @@ def contact(law_p, roll_p, dt,
     tx = ri * (ny * ftz - nz * fty) + mx
     ty = ri * (nz * ftx - nx * ftz) + my
     tz = ri * (nx * fty - ny * ftx) + mz
-    return (-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz, tx, ty, tz, xx, xy, xz, fn)
+    return (-fn * nx + ftx, -fn * ny + fty, -fn * nz + ftz, tx, ty, tz, xx, xy, xz, fn,
+            ftx, fty, ftz, mx, my, mz)
+
+
+@njit
+def _zero(a, s):
+    for k in range(a.shape[1]):
+        a[s, k] = 0.0
 
 
 @njit_parallel
@@ -58,8 +72,55 @@ def contact_forces(p, nl, walls, wall_hist, law_p, roll_p, dt, gravity,
     every mobile, active particle; update the tangential histories."""
     pos, vel, om, rad = p.pos, p.vel, p.omega, p.radius
     n = pos.shape[0]
-    offsets, index, hist = nl.offsets, nl.index, nl.history
+    offsets, index, hist, mirror, pair = nl.offsets, nl.index, nl.history, nl.mirror, nl.pair
     wall_offsets, wall_index = nl.wall_offsets, nl.wall_index
+    # pass 1: every pair once, into both of its entries
+    for i in prange(n):
+        live_i = p.mobile[i] and p.active[i]
+        xi, yi, zi, ri = pos[i, 0], pos[i, 1], pos[i, 2], rad[i]
+        for s in range(offsets[i], offsets[i + 1]):
+            j = index[s]
+            t = mirror[s]                        # j's entry for i, or -1 (j fixed or unlisted)
+            if t >= 0 and j < i:
+                continue                         # j evaluates this pair
+            live_j = t >= 0 and p.mobile[j] and p.active[j]
+            if not live_i:                       # a lost particle: its partner sees no contact
+                if live_j:
+                    _zero(hist, t)
+                    _zero(pair, t)
+                continue
+            dx, dy, dz = pos[j, 0] - xi, pos[j, 1] - yi, pos[j, 2] - zi
+            rsum = ri + rad[j]
+            d2 = dx * dx + dy * dy + dz * dz
+            if d2 >= rsum * rsum or not p.active[j]:
+                _zero(hist, s)
+                _zero(pair, s)
+                if live_j:
+                    _zero(hist, t)
+                    _zero(pair, t)
+                continue
+            d = math.sqrt(d2)
+            inv = 1.0 / d
+            nx, ny, nz = dx * inv, dy * inv, dz * inv
+            rj = rad[j]
+            m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j])
+            r_eff = ri * rj / rsum
+            c = contact(law_p, roll_p, dt, nx, ny, nz, rsum - d, ri, rj,
+                        m_eff, r_eff, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
+                        om[i, 0], om[i, 1], om[i, 2], om[j, 0], om[j, 1], om[j, 2],
+                        hist[s, 0], hist[s, 1], hist[s, 2])
+            for k in range(6):
+                pair[s, k] = c[k]
+            hist[s, 0], hist[s, 1], hist[s, 2] = c[6], c[7], c[8]
+            if live_j:
+                # the view from j: force and history negated, the torque of -F_t at r_j (-n)
+                ftx, fty, ftz, mx, my, mz = c[10], c[11], c[12], c[13], c[14], c[15]
+                pair[t, 0], pair[t, 1], pair[t, 2] = -c[0], -c[1], -c[2]
+                pair[t, 3] = rj * (ny * ftz - nz * fty) - mx
+                pair[t, 4] = rj * (nz * ftx - nx * ftz) - my
+                pair[t, 5] = rj * (nx * fty - ny * ftx) - mz
+                hist[t, 0], hist[t, 1], hist[t, 2] = -c[6], -c[7], -c[8]
+    # pass 2: each particle sums its entries in list order, then its walls
     for i in prange(n):
         if not (p.mobile[i] and p.active[i]):
             continue
@@ -67,32 +128,12 @@ def contact_forces(p, nl, walls, wall_hist, law_p, roll_p, dt, gravity,
         fx = fy = fz = 0.0
         tx = ty = tz = 0.0
         for s in range(offsets[i], offsets[i + 1]):
-            j = index[s]
-            dx, dy, dz = pos[j, 0] - xi, pos[j, 1] - yi, pos[j, 2] - zi
-            rsum = ri + rad[j]
-            d2 = dx * dx + dy * dy + dz * dz
-            if d2 >= rsum * rsum or not p.active[j]:
-                hist[s, 0] = 0.0
-                hist[s, 1] = 0.0
-                hist[s, 2] = 0.0
-                continue
-            d = math.sqrt(d2)
-            inv = 1.0 / d
-            m_eff = 1.0 / (p.inv_mass[i] + p.inv_mass[j])
-            r_eff = ri * rad[j] / rsum
-            c = contact(law_p, roll_p, dt, dx * inv, dy * inv, dz * inv, rsum - d, ri, rad[j],
-                        m_eff, r_eff, vel[i, 0] - vel[j, 0], vel[i, 1] - vel[j, 1], vel[i, 2] - vel[j, 2],
-                        om[i, 0], om[i, 1], om[i, 2], om[j, 0], om[j, 1], om[j, 2],
-                        hist[s, 0], hist[s, 1], hist[s, 2])
-            fx += c[0]
-            fy += c[1]
-            fz += c[2]
-            tx += c[3]
-            ty += c[4]
-            tz += c[5]
-            hist[s, 0] = c[6]
-            hist[s, 1] = c[7]
-            hist[s, 2] = c[8]
+            fx += pair[s, 0]
+            fy += pair[s, 1]
+            fz += pair[s, 2]
+            tx += pair[s, 3]
+            ty += pair[s, 4]
+            tz += pair[s, 5]
         for s in range(wall_offsets[i], wall_offsets[i + 1]):
             w = wall_index[s]
             if not walls.enabled[w]:

@@ -13,6 +13,11 @@ copies it to the pair's new entry, so contacts keep their spring across
 rebuilds.  Lists are compressed rows: ``offsets[i]:offsets[i+1]`` indexes
 ``index`` (the neighbour ids) and ``history`` (xi, 3 components, [m]).
 
+Each entry also knows its mirror (``mirror[s]``: the partner's entry for the same
+pair, -1 against a fixed particle), so that the force kernel evaluates a pair once
+and writes both sides; ``pair`` (entries x 6) holds each entry's force and torque
+between the kernel's two passes.
+
 The walls near a particle are listed the same way (``wall_offsets``,
 ``wall_index``: every wall whose closest point lies within radius + skin, in
 wall order, enabled or not): the walls do not move, so the skin argument holds
@@ -29,12 +34,12 @@ import numpy as np
 from .._numba import njit, njit_parallel, prange
 from .walls import wall_direction
 
-NeighborList = namedtuple("NeighborList", "offsets index history ref_pos wall_offsets wall_index")
+NeighborList = namedtuple("NeighborList", "offsets index history ref_pos wall_offsets wall_index mirror pair")
 
 
 def empty_neighbor_list(n: int) -> NeighborList:
     return NeighborList(np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((n, 3)),
-                        np.zeros(n + 1, np.int64), np.zeros(0, np.int64))
+                        np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 6)))
 
 
 @njit
@@ -135,6 +140,15 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
                         history[s, 1] = old.history[t, 1]
                         history[s, 2] = old.history[t, 2]
                         break
+    # each entry's mirror: j's entry for i (both lists exist: the cut-off is symmetric)
+    mirror = np.full(offsets[n], -1, np.int64)
+    for i in prange(n):
+        for s in range(offsets[i], offsets[i + 1]):
+            j = index[s]
+            for t in range(offsets[j], offsets[j + 1]):
+                if index[t] == i:
+                    mirror[s] = t
+                    break
     wcounts = np.zeros(n + 1, np.int64)
     for i in prange(n):
         if p.mobile[i] and p.active[i]:
@@ -145,7 +159,8 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
     for i in prange(n):
         if wcounts[i + 1] > wcounts[i]:
             _scan_walls(i, p, walls, skin, wall_index, wcounts[i])
-    return NeighborList(offsets, index, history, p.pos.copy(), wcounts, wall_index)
+    return NeighborList(offsets, index, history, p.pos.copy(), wcounts, wall_index, mirror,
+                        np.zeros((offsets[n], 6)))
 
 
 class CellGrid:
