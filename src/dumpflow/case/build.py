@@ -201,7 +201,7 @@ def build_writers(case: Case, model, out) -> list:
     if o.checkpoint_interval > 0:
         writers.append(wr.CheckpointWriter(o.checkpoint_interval))
     if o.figures:
-        writers.append(wr.FiguresWriter(case))
+        writers.append(wr.FiguresWriter(case, shots))
     from ..diagnostics.probes import DumpProbe
     dump = next((p for p in writers[0].probes if isinstance(p, DumpProbe)), None)
     if dump is not None:                     # the mound as files, the cloud and mound figures

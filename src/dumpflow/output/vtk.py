@@ -81,8 +81,9 @@ def write_points_vtu(path: str | Path, points, point_data: dict) -> Path:
     n = len(pts)
     ap = _Appended()
     body = [f'<Piece NumberOfPoints="{n}" NumberOfCells="{n}">', "<Points>", ap.array("points", pts, 3),
-            "</Points>", "<Cells>", ap.array("connectivity", np.arange(n, dtype=np.int64), 1),
-            ap.array("offsets", np.arange(1, n + 1, dtype=np.int64), 1),
+            # Int32 cell arrays (as pyevtk): 38,000 markers a frame, Int64 would add 0.3 MB each
+            "</Points>", "<Cells>", ap.array("connectivity", np.arange(n, dtype=np.int32), 1),
+            ap.array("offsets", np.arange(1, n + 1, dtype=np.int32), 1),
             ap.array("types", np.ones(n, np.uint8), 1), "</Cells>", "<PointData>"]
     for name, a in point_data.items():
         a = np.asarray(a)

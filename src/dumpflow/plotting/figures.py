@@ -107,60 +107,82 @@ def write_animation(path: Path, case, frames) -> Path:
     return path
 
 
-def write_figures(folder, case, header, rows, snapshots, particles, frames=()) -> list[Path]:
+def _pyplot():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    return plt
+
+
+def write_figures(folder, case, header, rows, snapshots, particles, frames=()) -> list[Path]:
+    """Every figure of a run: those of each snapshot, then those of the whole run."""
+    written = []
+    for snap in snapshots:
+        written += snapshot_figures(folder, case, snap)
+    return written + run_figures(folder, case, header, rows, particles, frames)
+
+
+def snapshot_figures(folder, case, snap) -> list[Path]:
+    """The figures of one snapshot: water, beads and markers; velocity vectors; contact forces."""
+    plt = _pyplot()
+    folder = Path(folder)
+    written = []
+    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
+    aspect = dict(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
+    t = snap["t"]
+    tag = f"{t:.2f}"
+    if t in case.output.snapshot_times or not case.output.snapshot_times:
+        fig, ax = plt.subplots(figsize=(9, 3.6))
+        _water(ax, snap)
+        if "markers" in snap:
+            m = snap["markers"]
+            ax.scatter(m[:, 0], m[:, 1], s=0.05, c="navy", lw=0, alpha=0.5)
+        _beads(ax, snap)
+        ax.set(title=f"{case.name}: water, beads and markers, t = {tag} s", **aspect)
+        ax.set_aspect("equal")
+        _save(fig, folder / f"snapshot_{tag}.png")
+        plt.close(fig)
+        written.append(folder / f"snapshot_{tag}.png")
+        if "velocity" in snap:
+            fig, ax = plt.subplots(figsize=(9, 3.6))
+            _water(ax, snap)
+            xc = 0.5 * (snap["x_faces"][1:] + snap["x_faces"][:-1])
+            yc = 0.5 * (snap["y_faces"][1:] + snap["y_faces"][:-1])
+            X, Y = np.meshgrid(xc, yc, indexing="ij")
+            v = snap["velocity"]
+            wet = snap["water_fraction"] > 0.5
+            step = max(1, len(xc) // 45)
+            sl = (slice(None, None, step), slice(None, None, step))
+            ax.quiver(X[sl][wet[sl]], Y[sl][wet[sl]], v[..., 0][sl][wet[sl]], v[..., 1][sl][wet[sl]],
+                      scale=8, width=0.0015, color="k")
+            _beads(ax, snap, size=3)
+            ax.set(title=f"{case.name}: water velocity [m/s] with the beads, t = {tag} s", **aspect)
+            ax.set_aspect("equal")
+            _save(fig, folder / f"vectors_{tag}.png")
+            plt.close(fig)
+            written.append(folder / f"vectors_{tag}.png")
+    if t in case.output.contact_force_times and "contact_force" in snap:
+        fig, ax = plt.subplots(figsize=(9, 3.6))
+        _water(ax, snap)
+        p, mob, f = snap["particles"], snap["mobile"], snap["contact_force"]
+        sc = ax.scatter(p[mob, 0], p[mob, 1], s=6, c=f[mob], cmap="inferno_r", lw=0,
+                        vmin=0, vmax=max(float(f[mob].max()), 1e-12))
+        fig.colorbar(sc, ax=ax, label="contact force [N]")
+        ax.set(title=f"{case.name}: bead contact forces, t = {tag} s", **aspect)
+        ax.set_aspect("equal")
+        _save(fig, folder / f"contact_forces_{tag}.png")
+        plt.close(fig)
+        written.append(folder / f"contact_forces_{tag}.png")
+    return written
+
+
+def run_figures(folder, case, header, rows, particles, frames=()) -> list[Path]:
+    """The figures of the whole run: gauges, the deposit profile, the animation."""
+    plt = _pyplot()
     folder = Path(folder)
     written = []
     rows = np.asarray(rows, float) if rows else np.zeros((0, len(header)))
     lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
-    aspect = dict(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
-    for snap in snapshots:
-        t = snap["t"]
-        tag = f"{t:.2f}"
-        if t in case.output.snapshot_times or not case.output.snapshot_times:
-            fig, ax = plt.subplots(figsize=(9, 3.6))
-            _water(ax, snap)
-            if "markers" in snap:
-                m = snap["markers"]
-                ax.scatter(m[:, 0], m[:, 1], s=0.05, c="navy", lw=0, alpha=0.5)
-            _beads(ax, snap)
-            ax.set(title=f"{case.name}: water, beads and markers, t = {tag} s", **aspect)
-            ax.set_aspect("equal")
-            _save(fig, folder / f"snapshot_{tag}.png")
-            plt.close(fig)
-            written.append(folder / f"snapshot_{tag}.png")
-            if "velocity" in snap:
-                fig, ax = plt.subplots(figsize=(9, 3.6))
-                _water(ax, snap)
-                xc = 0.5 * (snap["x_faces"][1:] + snap["x_faces"][:-1])
-                yc = 0.5 * (snap["y_faces"][1:] + snap["y_faces"][:-1])
-                X, Y = np.meshgrid(xc, yc, indexing="ij")
-                v = snap["velocity"]
-                wet = snap["water_fraction"] > 0.5
-                step = max(1, len(xc) // 45)
-                sl = (slice(None, None, step), slice(None, None, step))
-                ax.quiver(X[sl][wet[sl]], Y[sl][wet[sl]], v[..., 0][sl][wet[sl]], v[..., 1][sl][wet[sl]],
-                          scale=8, width=0.0015, color="k")
-                _beads(ax, snap, size=3)
-                ax.set(title=f"{case.name}: water velocity [m/s] with the beads, t = {tag} s", **aspect)
-                ax.set_aspect("equal")
-                _save(fig, folder / f"vectors_{tag}.png")
-                plt.close(fig)
-                written.append(folder / f"vectors_{tag}.png")
-        if t in case.output.contact_force_times and "contact_force" in snap:
-            fig, ax = plt.subplots(figsize=(9, 3.6))
-            _water(ax, snap)
-            p, mob, f = snap["particles"], snap["mobile"], snap["contact_force"]
-            sc = ax.scatter(p[mob, 0], p[mob, 1], s=6, c=f[mob], cmap="inferno_r", lw=0,
-                            vmin=0, vmax=max(float(f[mob].max()), 1e-12))
-            fig.colorbar(sc, ax=ax, label="contact force [N]")
-            ax.set(title=f"{case.name}: bead contact forces, t = {tag} s", **aspect)
-            ax.set_aspect("equal")
-            _save(fig, folder / f"contact_forces_{tag}.png")
-            plt.close(fig)
-            written.append(folder / f"contact_forces_{tag}.png")
     gauges = [i for i, h in enumerate(header) if h.startswith("gauge_")]
     if gauges and len(rows):
         fig, ax = plt.subplots(figsize=(7, 3.5))

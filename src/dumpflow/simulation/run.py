@@ -367,6 +367,8 @@ class Simulation:
         for w in self.writers:
             if w is not ts:
                 w.finish(self)
+        for w in self.writers:
+            w.close(self)
 
     def final_particles(self) -> dict | None:
         if not self.has_particles:

@@ -1,8 +1,9 @@
 """Writers: every output of a run, each with its schedule.
 
-A writer has ``times`` (exact instants, ``schedule``) and three moments: ``start`` (the start
-of the main stage, t = 0; not on resume), ``write`` (at each of its times) and ``finish`` (the
-end, however the run ended: its files).  What it has recorded so far is its ``records``, which a
+A writer has ``times`` (exact instants, ``schedule``) and four moments: ``start`` (the start
+of the main stage, t = 0; not on resume), ``write`` (at each of its times), ``finish`` (the
+end, however the run ended: its files) and ``close`` (after every writer's finish: waits for
+work it left in flight, the figures drawn in a second process).  What it has recorded so far is its ``records``, which a
 checkpoint keeps and a resume gives back (``load``).  The simulation steps to the union of the
 writers' times and calls the writers whose instant it is; a new output is a new writer, built
 where the case is read (``case.build``), not an edit of the run loop.
@@ -25,6 +26,9 @@ class Writer:
         pass
 
     def finish(self, sim) -> None:
+        pass
+
+    def close(self, sim) -> None:
         pass
 
     def records(self):
@@ -178,21 +182,41 @@ class CheckpointWriter(Writer):
 
 
 class FiguresWriter(Writer):
-    """The paper's figures and the animation (``figures/``), drawn at the end from the records
-    of the time series, snapshots and frames (``plotting.figures``)."""
+    """The paper's figures and the animation (``figures/``): each snapshot's figures as soon as
+    it is taken, the run's (gauges, deposit, animation) at the end, all drawn in a second
+    process while the run goes on (``plotting.worker``); ``close`` waits for them."""
 
     name = "figures"
 
-    def __init__(self, case):
+    def __init__(self, case, times=(), jobs=None):
+        from ..plotting.worker import FigureJobs
         self.case = case                    # the figures draw the case's geometry and times
+        self.times = tuple(times)           # the snapshot times
+        self.jobs = jobs if jobs is not None else FigureJobs()
+        self._drawn: set = set()            # snapshots drawn by this process (not on resume)
+
+    def write(self, sim):
+        from ..plotting.figures import snapshot_figures
+        snaps = sim.writer("snapshots")
+        if snaps is None or not snaps.records():
+            return
+        snap = snaps.records()[-1]
+        self._drawn.add(snap["t"])
+        self.jobs.submit(snapshot_figures, sim.out / "figures", self.case, snap)
 
     def finish(self, sim):
         if sim.status not in ("completed", "interrupted", "diverged"):
             return
-        from ..plotting.figures import write_figures
+        from ..plotting.figures import run_figures, snapshot_figures
         ts, snaps, frames = sim.writer("timeseries"), sim.writer("snapshots"), sim.writer("frames")
-        write_figures(sim.out / "figures", self.case, ts.header, ts.rows, snaps.records() if snaps else [],
-                      sim.final_particles(), frames.records() if frames else [])
+        for snap in (snaps.records() if snaps else []):
+            if snap["t"] not in self._drawn:        # taken before the checkpoint a resume continues
+                self.jobs.submit(snapshot_figures, sim.out / "figures", self.case, snap)
+        self.jobs.submit(run_figures, sim.out / "figures", self.case, ts.header, list(ts.rows),
+                         sim.final_particles(), frames.records() if frames else [])
+
+    def close(self, sim):
+        self.jobs.wait()
 
 
 class DumpWriter(Writer):
@@ -202,8 +226,10 @@ class DumpWriter(Writer):
 
     name = "dump"
 
-    def __init__(self, probe, figures: bool):
+    def __init__(self, probe, figures: bool, jobs=None):
+        from ..plotting.worker import FigureJobs
         self.probe, self.figures = probe, bool(figures)
+        self.jobs = jobs if jobs is not None else FigureJobs()
 
     def finish(self, sim):
         found = self.probe.mound_now(sim.model)
@@ -216,9 +242,12 @@ class DumpWriter(Writer):
         if self.figures and sim.status in ("completed", "interrupted", "diverged"):
             from ..plotting.dump import draw_cloud, draw_mound
             ts = sim.writer("timeseries")
-            draw_cloud(sim.out / "figures" / "cloud.png", sim.info.name, ts.table(sim.model)[1])
+            self.jobs.submit(draw_cloud, sim.out / "figures" / "cloud.png", sim.info.name, ts.table(sim.model)[1])
             if found is not None:
-                draw_mound(sim.out / "figures" / "mound.png", sim.info.name, profile, numbers)
+                self.jobs.submit(draw_mound, sim.out / "figures" / "mound.png", sim.info.name, profile, numbers)
+
+    def close(self, sim):
+        self.jobs.wait()
 
     @staticmethod
     def _write_map(path, profile, name):

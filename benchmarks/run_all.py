@@ -1,0 +1,145 @@
+"""Every speed target of issue 12 in one command, one table: case, dumpflow, peer, ratio, target, met.
+
+    python benchmarks/run_all.py [--quick] [--no-peer] [--no-load] [--suite]
+
+Rows (each figure measured in this job, on this machine; a peer beside us in the same job):
+
+* ``hopper`` 2D, 1 s, markers and figures on: run time (summary ``wall_time_s``: settling,
+  the run and the writers during it) and the whole command (start-up and the final files
+  included), a warm Numba cache.  Targets: run <= 2 s (goal 1 s), command <= 4 s.
+* ``hopper`` beside one CPU-bound process (a Python busy loop): slowdown <= 2.2x.
+* ``hopper-3d``, 1 s: run time <= 30 s (``--quick``: 0.2 s simulated, scaled).
+* ``settle-box`` (6,100 beads) and ``settle-slab`` (660), 1 s, one core each, against LIGGGHTS
+  3.8 with contacts that never pull (``benchmarks/bench_settle.py``, ``../shared/peers``):
+  particle-steps/s ratio >= 1.5 and >= 2, and the settled bed (h99, solid fraction) beside it.
+* ``dam-break-obstacle``: whole command against interFoam's own process on the tutorial
+  (``benchmarks/bench_dambreak.py``): ratio >= 4.
+* ``--suite``: the default test suite on 2 cores, quiet and beside one CPU-bound process: <= 3 min.
+
+It asserts nothing: the machine is shared, the numbers mean something only on a quiet one
+(``uptime`` is printed first).  The table is printed as Markdown, for README.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+
+def command(args, env=None):
+    """(wall [s], summary) of a ``dumpflow run`` command."""
+    out = Path(args[args.index("--out") + 1])
+    t0 = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "dumpflow", *args, "--no-progress", "--force"], capture_output=True,
+                       text=True, env=env)
+    wall = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise SystemExit(f"dumpflow {' '.join(args)} failed:\n{r.stderr[-2000:]}")
+    return wall, json.loads((out / "summary.json").read_text())
+
+
+class Busy:
+    """One CPU-bound process beside the measurement."""
+
+    def __enter__(self):
+        self.p = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+        return self
+
+    def __exit__(self, *exc):
+        self.p.kill()
+        self.p.wait()
+
+
+def row(rows, case, what, ours, peer, ratio, target, met):
+    rows.append((case, what, ours, peer, ratio, target, "met" if met else "**missed**"))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="shorter runs (3D 0.2 s, settling 0.2 s)")
+    ap.add_argument("--no-peer", action="store_true", help="skip LIGGGHTS and interFoam")
+    ap.add_argument("--no-load", action="store_true", help="skip the runs beside a busy process")
+    ap.add_argument("--suite", action="store_true", help="also time the test suite, quiet and loaded")
+    args = ap.parse_args()
+    work = Path(tempfile.mkdtemp(prefix="dumpflow-bench-all-"))
+    print(f"# {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores; uptime: "
+          f"{subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
+    rows = []
+    # warm the Numba cache (the first run after an install compiles, about a minute)
+    command(["run", "hopper", "--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05"])
+    command(["run", "hopper-3d", "--out", str(work / "warm3"), "--set", "time.end=0.01",
+             "--set", "settle.max_time=0.01", "--set", "output.paraview_interval=0"])
+
+    wall, s = command(["run", "hopper", "--out", str(work / "hopper")])
+    quiet = wall
+    row(rows, "hopper 2D, 1 s", "run time (markers, figures on)", f"{s['wall_time_s']:.1f} s", "", "",
+        "<= 2 s (goal 1 s)", s["wall_time_s"] <= 2.0)
+    row(rows, "hopper 2D, 1 s", "whole command", f"{wall:.1f} s", "", "", "<= 4 s", wall <= 4.0)
+    if not args.no_load:
+        with Busy():
+            wall_l, _ = command(["run", "hopper", "--out", str(work / "hopper-loaded")])
+        row(rows, "hopper 2D, 1 s", "whole command beside one busy process", f"{wall_l:.1f} s", "",
+            f"{wall_l / quiet:.2f}x slower", "<= 2.2x", wall_l / quiet <= 2.2)
+
+    end3 = 0.2 if args.quick else 1.0
+    _, s3 = command(["run", "hopper-3d", "--out", str(work / "hopper-3d"), "--set", f"time.end={end3}",
+                     "--set", "output.paraview_interval=0"])
+    per_s = s3["wall_time_s"] if end3 == 1.0 else s3["wall_time_s"] / end3
+    row(rows, f"hopper-3d ({end3:g} s)", "run time per simulated s" + (" (scaled)" if end3 != 1.0 else ""),
+        f"{per_s:.0f} s", "", "", "<= 30 s", per_s <= 30.0)
+
+    import bench_settle as bs
+    end = 0.2 if args.quick else 1.0
+    for case, target in (("settle-box", 1.5), ("settle-slab", 2.0)):
+        ours = bs.run_dumpflow(case, end, work / case)
+        peer = None if args.no_peer else bs.run_liggghts(case, end, "on", work / "peers")
+        if peer is None:
+            row(rows, f"{case} ({end:g} s)", "particle-steps/s, one core", f"{ours['rate']:.3g}",
+                "LIGGGHTS not run", "", f">= {target}x", False)
+            continue
+        ratio = ours["rate"] / peer["rate"]
+        row(rows, f"{case} ({end:g} s)", "particle-steps/s, one core", f"{ours['rate']:.3g}",
+            f"LIGGGHTS {peer['rate']:.3g}", f"{ratio:.2f}", f">= {target}x", ratio >= target)
+        row(rows, f"{case} ({end:g} s)", "settled bed h99 [m], solid fraction",
+            f"{ours['h99']:.4f}, {ours['phi']:.3f}", f"{peer['h99']:.4f}, {peer['phi']:.3f}",
+            f"dh {1e3 * (ours['h99'] - peer['h99']):+.1f} mm", "the same bed", abs(ours['h99'] - peer['h99']) < 2e-3)
+
+    import bench_dambreak as bd
+    ours = bd.run_dumpflow(work / "dam-break-obstacle")
+    if args.no_peer:
+        row(rows, "dam-break-obstacle", "whole command", f"{ours['wall_s']:.2f} s", "interFoam not run", "",
+            ">= 4x", False)
+    else:
+        peer = bd.run_interfoam("damBreak-bench", work / "peers")
+        ratio = peer["wall_s"] / ours["wall_s"]
+        row(rows, "dam-break-obstacle", "whole command vs interFoam's process", f"{ours['wall_s']:.2f} s",
+            f"interFoam {peer['wall_s']:.2f} s", f"{ratio:.2f}", ">= 4x", ratio >= 4.0)
+
+    if args.suite:
+        repo = HERE.parent
+        for label, ctx in (("quiet", None), ("beside one busy process", Busy)):
+            t0 = time.perf_counter()
+            if ctx is None:
+                subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
+            else:
+                with ctx():
+                    subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
+            t = time.perf_counter() - t0
+            row(rows, "test suite", label, f"{t / 60:.1f} min", "", "", "<= 3 min", t <= 180)
+
+    print("| case | what | dumpflow | peer | ratio | target | |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+
+
+if __name__ == "__main__":
+    main()

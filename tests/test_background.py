@@ -1,0 +1,43 @@
+"""Work done beside the model: the markers' step in a thread, the figures in a second process."""
+import os
+
+import numpy as np
+import pytest
+
+from dumpflow.case import load_case
+from dumpflow.case.build import build_fluid
+from dumpflow.diagnostics.markers import Markers
+from dumpflow.plotting.worker import FigureJobs
+
+
+def test_markers_step_in_the_background_on_the_velocity_of_their_step():
+    fluid = build_fluid(load_case("sloshing"))
+    rng = np.random.default_rng(3)
+    for v in fluid.state.vel:
+        v[:] = rng.normal(0.0, 0.2, v.shape)
+    model = type("M", (), {"fluid": fluid})()
+    background, here = Markers(fluid, 2000), Markers(fluid, 2000)
+    assert np.array_equal(background.pos, here.pos)
+    original = tuple(v.copy() for v in fluid.state.vel)
+    background(model, 0.01)                       # started, not waited for
+    for v in fluid.state.vel:                     # the next step changes the velocity in place
+        v *= -3.0
+    for v, o in zip(fluid.state.vel, original):
+        v[:] = o
+    here.advect(fluid, 0.01)                      # the same step, in this thread, on the step's velocity
+    assert np.array_equal(background.pos, here.pos) and not np.array_equal(here.pos, Markers(fluid, 2000).pos)
+    state = background.checkpoint_state()         # a checkpoint stores finished positions
+    assert state["_pending"] is None and np.array_equal(state["_pos"], here.pos)
+
+
+def test_figure_jobs_run_in_a_second_process_and_report_its_errors():
+    jobs = FigureJobs()
+    jobs.submit(os.getpid)
+    (pid,) = jobs.wait()
+    assert pid != os.getpid()
+    jobs.submit(int, "not a number")
+    with pytest.raises(ValueError):
+        jobs.wait()
+    here = FigureJobs(background=False)
+    here.submit(os.getpid)
+    assert here.wait() == [os.getpid()]
