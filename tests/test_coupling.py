@@ -206,7 +206,9 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     assert code == 0, err
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["case"] == "hopper" and s["n_particles"] == 660 and s["fluid_steps"] > 0 and s["dem_steps"] > 0
-    assert s["n_particles_lost"] == 0 and "deposit" in s and set(s["gauges"]) == {"C", "L15", "R15", "L30", "A"}
+    assert s["n_particles_lost"] == 0 and set(s["gauges"]) == {"C", "L15", "R15", "L30", "A"}
+    # at 0.04 s every bead is still above the still water: no deposit yet (not the hopper's width)
+    assert s["deposit"] == {"n_particles": 0}
     for f in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "gauges.png", "deposit.png",
               "animation.gif"):
         assert (tmp_path / "figures" / f).stat().st_size > 1000, f

@@ -159,6 +159,7 @@ def build_probes(case: Case, model) -> list:
             out.append(pr.DamBreakProbe(case.dam_break.column_width, case.dam_break.column_height))
         for g in case.all_gauges():
             out.append(pr.GaugeProbe(g.name, g.x, g.z))
+    surface = None                           # the still-water level above the release axis [m]
     if case.particles is not None and case.fluid is not None:      # what dredging engineers look at
         from ..diagnostics.free_surface import column_level
         ins = case.particles.insertion
@@ -176,7 +177,9 @@ def build_probes(case: Case, model) -> list:
             out.append(pr.TerminalVelocityProbe())
         if "deposit" in case.metrics and case.deposit is not None:
             d = case.deposit
-            top = d.max_y if d.max_y is not None else (case.fluid_box()[1][1] if case.fluid else hi[1])
+            # a bead above the still water is in the air, not on the bed (a short run whose beads
+            # are still falling reports no deposit)
+            top = d.max_y if d.max_y is not None else (surface if surface is not None else hi[1])
             out.append(pr.DepositProbe(d.floor_y, top, d.bin_width or diam, d.min_thickness or diam, (lo[0], hi[0])))
     return out
 

@@ -95,8 +95,8 @@ class Deposit(_Section):
 
     floor_y: float = 0.0
     max_y: float | None = Field(None, description=(
-        "particles above this height are not deposit (still in the hopper) [m]; default: the top of the "
-        "fluid grid, or of the domain without a fluid"))
+        "particles above this height are not deposit (in the air or still in the hopper) [m]; default: the "
+        "still-water level above the release axis, or the top of the domain without a fluid"))
     bin_width: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
     min_thickness: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
 

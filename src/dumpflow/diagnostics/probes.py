@@ -82,6 +82,8 @@ class DepositProbe(Probe):
         if not len(pos):
             return {}
         dep = pos[:, 1] <= self.top
+        if not dep.any():                    # nothing has reached the bed yet
+            return {"deposit": {"n_particles": 0}}
         return {"deposit": deposit_metrics(pos[dep, 0], pos[dep, 1], r[dep], self.floor_y, self.bin_width,
                                            self.min_thickness, self.x_range)}
 
