@@ -159,6 +159,10 @@ def build_probes(case: Case, model) -> list:
             out.append(pr.DamBreakProbe(case.dam_break.column_width, case.dam_break.column_height))
         for g in case.all_gauges():
             out.append(pr.GaugeProbe(g.name, g.x, g.z))
+        for q in case.points:                # z: the particles' plane in 2D, the middle of the domain in 3D
+            z = q.z if (q.z is not None and case.dimension == 3) else (
+                0.5 * (lo[2] + hi[2]) if case.dimension == 3 else float(model.fluid.grid.faces[2][0]))
+            out.append(pr.PointProbe(q.name, q.x, q.y, z, case.dimension))
     surface = None                           # the still-water level above the release axis [m]
     if case.particles is not None and case.fluid is not None:      # what dredging engineers look at
         from ..diagnostics.free_surface import column_level

@@ -212,6 +212,18 @@ class Gauge(_Section):
     z: float | None = Field(None, description="3D only; default: the middle of the domain in z [m]")
 
 
+class Point(_Section):
+    """A point probe: the water velocity [m/s] (linear between the staggered faces) and
+    pressure [Pa] (linear between the cell centres) at (x, y, z), written as
+    ``point_NAME_u_m_s``, ``point_NAME_v_m_s`` (3D: ``_w_m_s``) and ``point_NAME_p_Pa`` in
+    timeseries.csv."""
+
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_\-]+$")
+    x: float
+    y: float
+    z: float | None = Field(None, description="3D only; default: the middle of the domain in z [m]")
+
+
 class DamBreak(_Section):
     """Martin & Moyce (1952): a water column of width a and height H at the
     left wall of a tank that starts at x = 0.  Sets the domain and the water of

@@ -19,7 +19,7 @@ from ..particles.fixed import FixedParticleLine
 from ..particles.insertion import RandomFill
 from ..particles.tangential import ConstantRollingTorque, NoRollingResistance
 from ..particles.walls import Wall, check_box_order
-from .fluid_schema import CouplingSpec, DamBreak, FluidSpec, Gauge
+from .fluid_schema import CouplingSpec, DamBreak, FluidSpec, Gauge, Point
 from .geometry import grid_faces
 
 Vec3 = tuple[float, float, float]
@@ -130,6 +130,8 @@ class Case(_Section):
     fluid: FluidSpec | None = None
     coupling: CouplingSpec = Field(default_factory=CouplingSpec)
     gauges: list[Gauge] = Field(default_factory=list)
+    points: list[Point] = Field(default_factory=list, description=(
+        "point probes: the water velocity [m/s] and pressure [Pa] at named points, in timeseries.csv"))
     dam_break: DamBreak | None = None
     fixed_particles: list[FixedParticleLine] = Field(default_factory=list)
     walls: list[Wall] = Field(default_factory=list)
@@ -149,6 +151,13 @@ class Case(_Section):
             raise ValueError("domain is required: domain = {lower = [x, y, z], upper = [x, y, z]} [m]")
         if self.particles is None and self.fluid is None:
             raise ValueError("the case has neither particles nor fluid: give [particles], [fluid] or both")
+        if self.points and self.fluid is None:
+            raise ValueError(f"points: {[q.name for q in self.points]} measure the water, and the case has no "
+                             f"[fluid]; remove them or add a fluid")
+        names = [q.name for q in self.points]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"points: the names {dup} are used twice; each point needs its own name")
         if self.particles is None:
             if self.settle.enabled:
                 raise ValueError("settle.enabled needs particles")
@@ -256,6 +265,13 @@ class Case(_Section):
                 raise ValueError(f"gauge {g.name}: x = {g.x} m is outside the domain of the fluid {lo[0]}..{hi[0]} m")
             if g.z is not None and self.dimension == 3 and not faces[2][0] <= g.z <= faces[2][-1]:
                 raise ValueError(f"gauge {g.name}: z = {g.z} m is outside the fluid {lo[2]}..{hi[2]} m")
+        for i, q in enumerate(self.points):
+            for d, (a, v) in enumerate((("x", q.x), ("y", q.y), ("z", q.z))):
+                if v is None or (d == 2 and self.dimension == 2):
+                    continue
+                if not faces[d][0] <= v <= faces[d][-1]:
+                    raise ValueError(f"points.{i} ({q.name}): {a} = {v} m is outside the fluid grid "
+                                     f"{faces[d][0]:g}..{faces[d][-1]:g} m")
         if self.dimension == 2:
             if "open" in (f.sides["-z"], f.sides["+z"]):
                 raise ValueError("fluid.sides: a 2D case has no open z sides (its z axis is flat)")

@@ -31,9 +31,10 @@ def unused_keys(raw: dict, case) -> list[str]:
     if not has_p and raw.get("fixed_particles"):
         out.append("fixed_particles (the case has no mobile particles)")
     if case.dimension == 2:
-        for i, g in enumerate(raw.get("gauges") or []):
-            if isinstance(g, dict) and g.get("z") is not None:
-                out.append(f"gauges.{i}.z (a 2D case has no z)")
+        for key in ("gauges", "points"):
+            for i, g in enumerate(raw.get(key) or []):
+                if isinstance(g, dict) and g.get("z") is not None:
+                    out.append(f"{key}.{i}.z (a 2D case has no z)")
     return out
 
 

@@ -191,6 +191,39 @@ class GaugeProbe(Probe):
                                        "t_of_max_s": float(t[i])}}}
 
 
+class PointProbe(Probe):
+    """The water velocity [m/s] and pressure [Pa] at the point (x, y, z) [m]: each velocity
+    component linear between its own faces (``markers.velocity_at``, as the markers move),
+    the pressure linear between the cell centres (the CIC weights of the coupling)."""
+
+    def __init__(self, name, x, y, z, dimension):
+        self.name, self.at = name, (float(x), float(y), float(z))
+        self.comps = "uv" if dimension == 2 else "uvw"
+        self.columns = [f"point_{name}_{c}_m_s" for c in self.comps] + [f"point_{name}_p_Pa"]
+
+    def sample(self, model):
+        from ..coupling.interpolation import cic_grid, point_weights
+        from .markers import velocity_at
+        f = model.fluid
+        c = cic_grid(f.grid)
+        x, y, z = self.at
+        u = velocity_at(x, y, z, *f.state.vel, c.cx, c.cy, c.cz, c.fx, c.fy, c.fz, c.g, c.flat)
+        i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(c.cx, c.cy, c.cz, x, y, z, c.flat)
+        p = f.problem.p
+        pv = 0.0
+        for a, wa in ((i0, 1.0 - wx), (i1, wx)):
+            for b, wb in ((j0, 1.0 - wy), (j1, wy)):
+                for k, wk in ((k0, 1.0 - wz), (k1, wz)):
+                    pv += wa * wb * wk * float(p[a, b, k])
+        return [float(v) for v in u[:len(self.comps)]] + [pv]
+
+    def summarise(self, t, values, model, table):
+        speed = np.sqrt((values[:, :-1] ** 2).sum(axis=1))
+        return {"points": {self.name: {"x_m": self.at[0], "y_m": self.at[1], "z_m": self.at[2],
+                                       "max_speed_m_s": float(speed.max()), "p_min_Pa": float(values[:, -1].min()),
+                                       "p_max_Pa": float(values[:, -1].max())}}}
+
+
 class DamBreakProbe(Probe):
     """The surge front along the floor and the water height at the left wall
     (Martin & Moyce 1952), in metres from the left wall; scale them with
