@@ -57,6 +57,15 @@ def test_dam_break_contract_and_overrides(tmp_path):
         assert h["front_x_m"].attrs["units"] == "m" and h["time"].attrs["units"] == "s"
         assert np.allclose(h["front_x_m"][:], ts["front_x_m"], rtol=1e-8)
         assert json.loads(h.attrs["summary_json"])["column_width_m"] == 0.06
+    import xarray as xr                                       # and it round-trips through xarray
+    with xr.open_dataset(out / "history.h5", engine="h5netcdf") as d:
+        assert d["time"].attrs["standard_name"] == "time" and np.allclose(d["time"], ts["t_s"])
+        for col in ts:
+            if col != "t_s":
+                assert np.allclose(d[col], ts[col], rtol=1e-8, atol=0), col
+        assert "Martin and Moyce" in d["front_x_m"].attrs["long_name"]
+        assert d["gauge_G1_m"].attrs["long_name"] == "water level at gauge G1 (x = 0.03 m)"
+        assert float(d["gauge_far_x_m"]) == 0.8 and d["gauge_far_x_m"].attrs["units"] == "m"
     code, _, err = run_cli(["check", str(out / "case.toml")])                          # resolved case re-reads
     assert code == 0, err
 

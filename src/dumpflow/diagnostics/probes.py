@@ -21,9 +21,14 @@ from .free_surface import column_level, front_position, leading_edge
 
 class Probe:
     columns: list[str] = []
+    long_names: dict = {}          # column -> what it is, for history.h5 (``long_name``)
 
     def sample(self, model) -> list:
         return []
+
+    def positions(self) -> dict:
+        """Where the probe measures: {variable name: (value, units, long name)} for history.h5."""
+        return {}
 
     def summarise(self, t: np.ndarray, values: np.ndarray, model, table: dict) -> dict:
         return {}
@@ -92,6 +97,10 @@ class ParticleProbe(Probe):
     """Kinetic energy, speed, contacts and losses of the mobile particles."""
 
     columns = ["kinetic_energy_J", "max_speed_m_s", "n_contacts", "max_overlap_rel", "n_particles_lost"]
+    long_names = {"kinetic_energy_J": "kinetic energy of the mobile particles (translation and rotation)",
+                  "max_speed_m_s": "largest speed of a mobile particle", "n_contacts": "number of contacts",
+                  "max_overlap_rel": "largest contact overlap over the smaller diameter",
+                  "n_particles_lost": "particles that left the domain"}
 
     def sample(self, model):
         dem = model.dem
@@ -111,6 +120,8 @@ class ContactExtentProbe(Probe):
     largest one [m], and how many such beads there are."""
 
     columns = ["strong_contact_max_abs_x_m", "n_strong_contacts"]
+    long_names = {"strong_contact_max_abs_x_m": "largest |x - x0| of a bead whose contact force exceeds 0.1 of "
+                                                "the largest", "n_strong_contacts": "beads with such a contact force"}
 
     def __init__(self, x0=0.0, fraction=0.1):
         self.x0, self.fraction = float(x0), float(fraction)
@@ -133,6 +144,10 @@ class CloudProbe(Probe):
     (beads' void fraction below 0.95) [m, m, m/s]."""
 
     columns = ["cloud_front_y_m", "cloud_width_m", "cloud_upflow_m_s", "cloud_upflow_max_m_s"]
+    long_names = {"cloud_front_y_m": "height of the lowest falling bead (the cloud's front)",
+                  "cloud_width_m": "horizontal extent of the falling beads",
+                  "cloud_upflow_m_s": "mean upward water speed beside the cloud",
+                  "cloud_upflow_max_m_s": "largest upward water speed beside the cloud"}
 
     def __init__(self, y_release):
         self.y_release = float(y_release)
@@ -161,6 +176,11 @@ class WaterProbe(Probe):
 
     columns = ["water_volume_m3", "water_outflow_m3", "water_volume_rel_error", "fluid_max_speed_m_s",
                "fluid_dt_s", "pressure_iterations"]
+    long_names = {"water_volume_m3": "water volume in the grid (a F V summed)",
+                  "water_outflow_m3": "water that left through open sides, summed",
+                  "water_volume_rel_error": "water volume error relative to the start, outflow counted",
+                  "fluid_max_speed_m_s": "largest water speed", "fluid_dt_s": "fluid time step",
+                  "pressure_iterations": "pressure solver iterations of the last step"}
 
     def sample(self, model):
         f = model.fluid
@@ -181,6 +201,13 @@ class GaugeProbe(Probe):
     def __init__(self, name, x, z=None):
         self.name, self.x, self.z = name, float(x), z
         self.columns = [f"gauge_{name}_m"]
+        self.long_names = {self.columns[0]: f"water level at gauge {name} (x = {self.x:g} m)"}
+
+    def positions(self):
+        out = {f"gauge_{self.name}_x_m": (self.x, "m", f"x of gauge {self.name}")}
+        if self.z is not None:
+            out[f"gauge_{self.name}_z_m"] = (float(self.z), "m", f"z of gauge {self.name}")
+        return out
 
     def sample(self, model):
         return [column_level(model.fluid, self.x, self.z)]
@@ -200,6 +227,12 @@ class PointProbe(Probe):
         self.name, self.at = name, (float(x), float(y), float(z))
         self.comps = "uv" if dimension == 2 else "uvw"
         self.columns = [f"point_{name}_{c}_m_s" for c in self.comps] + [f"point_{name}_p_Pa"]
+        where = f"at point {name} ({', '.join(f'{v:g}' for v in self.at)}) m"
+        self.long_names = {**{f"point_{name}_{c}_m_s": f"water velocity {a} {where}"
+                              for c, a in zip(self.comps, "xyz")}, f"point_{name}_p_Pa": f"pressure {where}"}
+
+    def positions(self):
+        return {f"point_{self.name}_{a}_m": (v, "m", f"{a} of point {self.name}") for a, v in zip("xyz", self.at)}
 
     def sample(self, model):
         from ..coupling.interpolation import cic_grid, point_weights
@@ -230,6 +263,9 @@ class DamBreakProbe(Probe):
     Z = x / a, T = t sqrt(2 g / a) to compare with the experiment."""
 
     columns = ["front_x_m", "front_leading_x_m", "column_height_m"]
+    long_names = {"front_x_m": "surge front along the floor from the left wall (Martin and Moyce)",
+                  "front_leading_x_m": "farthest wet floor cell from the left wall",
+                  "column_height_m": "water height at the left wall"}
 
     def __init__(self, column_width, column_height):
         self.a, self.h = float(column_width), float(column_height)
@@ -253,6 +289,13 @@ class DumpProbe(Probe):
 
     columns = ["cloud_centroid_depth_m", "cloud_radius_m", "cloud_descent_speed_m_s", "bottom_surge_radius_m",
                "fraction_in_air", "fraction_deposited", "fraction_suspended"]
+    long_names = {"cloud_centroid_depth_m": "depth of the suspended beads' centroid below the still water",
+                  "cloud_radius_m": "horizontal RMS radius of the suspended beads about their centroid",
+                  "cloud_descent_speed_m_s": "descent speed of the suspended beads (-mean v_y)",
+                  "bottom_surge_radius_m": "radius of the bottom surge from the release axis",
+                  "fraction_in_air": "fraction of the beads above the still water",
+                  "fraction_deposited": "fraction of the beads deposited (below the water, at rest, touching)",
+                  "fraction_suspended": "fraction of the beads suspended in the water"}
 
     def __init__(self, surface_y, x0, floor_y, bin_width, diameter, x_range, dimension, slab_depth=None):
         self.surface_y, self.x0, self.floor_y = float(surface_y), float(x0), float(floor_y)

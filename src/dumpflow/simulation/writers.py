@@ -72,11 +72,11 @@ class TimeseriesWriter(Writer):
         self.write_csv(sim)
 
     def write_history(self, sim, summary):
-        try:
-            from ..output.history import write_history
-        except ImportError:          # h5py is a dependency; a broken install still keeps the CSV
-            return
-        write_history(sim.out / "history.h5", self.header, self.rows, summary, toml_text(sim.info.case))
+        from ..output.history import write_history
+        long_names = {c: pr.long_names[c] for pr in self.probes for c in pr.columns if c in pr.long_names}
+        positions = {k: v for pr in self.probes for k, v in pr.positions().items()}
+        write_history(sim.out / "history.h5", self.header, self.rows, summary, toml_text(sim.info.case),
+                      long_names, positions)
 
     def records(self):
         return self.rows
