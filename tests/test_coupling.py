@@ -210,8 +210,10 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     # at 0.04 s every bead is still above the still water: no deposit yet (not the hopper's width)
     assert s["deposit"] == {"n_particles": 0}
     for f in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "gauges.png", "deposit.png",
-              "animation.gif"):
+              "animation.mp4"):
         assert (tmp_path / "figures" / f).stat().st_size > 1000, f
+    import imageio_ffmpeg                         # H.264, a frame every 0.02 s from t = 0 to 0.04 s
+    assert imageio_ffmpeg.count_frames_and_secs(str(tmp_path / "figures" / "animation.mp4"))[0] == 3
     snaps = np.load(tmp_path / "snapshots.npz")
     assert snaps["s0_markers"].shape == (500, 2) and float(snaps["s0_t"]) == pytest.approx(0.02)
     # ParaView: three series, frames at 0, 0.02, 0.04 s, headers that say what they hold

@@ -130,3 +130,16 @@ def test_plot_and_validate_refuse_what_they_cannot_use(tmp_path):
     assert code == 2 and "is not a dumpflow run" in err
     code, _, err = run_cli(["validate", "--cases", "no-such-case"])
     assert code == 2 and "unknown case" in err and "settling-sphere" in err
+
+
+def test_the_animation_as_gif_when_asked(tmp_path):
+    from PIL import Image
+    code, _, err = run_cli(["run", "dam-break-obstacle", "--out", str(tmp_path), "--no-progress",
+                            "--set", "time.end=0.06", "--set", "time.output_interval=0.02",
+                            "--set", "output.animation_interval=0.02", "--set", 'output.animation_format="gif"'])
+    assert code == 0, err
+    assert not (tmp_path / "figures" / "animation.mp4").exists()
+    with Image.open(tmp_path / "figures" / "animation.gif") as im:
+        assert im.n_frames == 4 and im.size[0] > 400                   # t = 0, 0.02, 0.04, 0.06 s
+    code, _, err = run_cli(["check", "dam-break-obstacle", "--set", 'output.animation_format="avi"'])
+    assert code == 2 and "animation_format" in err and "Traceback" not in err

@@ -111,7 +111,9 @@ class Output(_Section):
     paraview_interval: float | None = Field(None, ge=0, description=(
         "time between ParaView frames in paraview/ [s]; default: 10 output intervals; 0: none"))
     animation_interval: float = Field(0.0, ge=0, description=(
-        "time between the frames of figures/animation.gif (water and beads) [s]; 0: no animation"))
+        "time between the frames of figures/animation.mp4 (water and beads) [s]; 0: no animation"))
+    animation_format: Literal["mp4", "gif"] = Field("mp4", description=(
+        "mp4: H.264 through imageio-ffmpeg (its own ffmpeg binary; plays everywhere, small); gif: Pillow"))
     checkpoint_interval: float = Field(0.1, ge=0, description=(
         "simulated time between checkpoints (checkpoint.npz, for dumpflow resume) [s]; 0: only at the end "
         "and on a signal"))

@@ -5,13 +5,15 @@
 * ``vectors_T.png``       water velocity vectors with the beads (Fig. 5)
 * ``contact_forces_T.png`` beads coloured by the magnitude of their contact force (Fig. 6)
 * ``deposit.png``         the deposit's thickness profile at the end, with its width and height
-* ``animation.gif``       water and beads over time, with ``output.animation_interval``
+* ``animation.mp4``       water and beads over time, with ``output.animation_interval``
+                          (``animation.gif`` with ``output.animation_format = "gif"``)
 All lengths in m, times in s.  Drawing uses the non-interactive Agg backend
 and each file is written atomically.
 """
 from __future__ import annotations
 
 import io
+import os
 from pathlib import Path
 
 import numpy as np
@@ -45,8 +47,9 @@ def _beads(ax, snap, color="sienna", size=4):
 
 
 def write_animation(path: Path, case, frames) -> Path:
-    """figures/animation.gif: water and beads over time (Pillow, bundled with matplotlib:
-    no system ffmpeg needed).
+    """figures/animation.mp4 (H.264 through imageio-ffmpeg, which ships its own ffmpeg) or,
+    with ``output.animation_format = "gif"``, animation.gif (Pillow): water and beads over
+    time, 10 frames per second; ``path`` names the folder and stem, the suffix follows the format.
 
     The axes, ticks and labels are drawn once; each frame only updates the water's
     mesh, the beads' positions and the title and redraws those artists over the saved
@@ -54,7 +57,6 @@ def write_animation(path: Path, case, frames) -> Path:
     included, took 8.8 s for the 51 frames of the 2D hopper, ~100 ms a frame.
     """
     import matplotlib.pyplot as plt
-    from PIL import Image
     lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
     fig, ax = plt.subplots(figsize=(8, 3.4))
     ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
@@ -88,23 +90,51 @@ def write_animation(path: Path, case, frames) -> Path:
         for art in moving:
             ax.draw_artist(art)
         fig.canvas.blit(fig.bbox)
-        images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()))
+        images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     plt.close(fig)
-    tmp = path.with_name(f".{path.name}.tmp.gif")
+    fmt = case.output.animation_format
+    path = Path(path).with_suffix("." + fmt)
     path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp.{fmt}")
+    try:
+        (_write_mp4 if fmt == "mp4" else _write_gif)(tmp, images)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _write_mp4(path: Path, images: list) -> None:
+    """H.264 in yuv420p (what every player reads), the frame padded to even sizes with white."""
+    import imageio_ffmpeg
+    h, w = images[0].shape[:2]
+    H, W = h + h % 2, w + w % 2
+    writer = imageio_ffmpeg.write_frames(str(path), (W, H), fps=10, codec="libx264", pix_fmt_out="yuv420p",
+                                         quality=8, macro_block_size=1, ffmpeg_log_level="error")
+    writer.send(None)
+    try:
+        for im in images:
+            if (H, W) != (h, w):
+                im = np.pad(im, ((0, H - h), (0, W - w), (0, 0)), constant_values=255)
+            writer.send(np.ascontiguousarray(im))
+    finally:
+        writer.close()
+
+
+def _write_gif(path: Path, images: list) -> None:
+    from PIL import Image
+    pics = [Image.fromarray(im) for im in images]
     # one palette for every frame (from the first, middle and last: the colours do not
     # change): mapping a frame onto it is ~10x faster than quantising each frame afresh
     # (1.0 s of 2.2 s for the hopper's 51 frames) and the colours do not flicker
-    picks = [images[0], images[len(images) // 2], images[-1]]
+    picks = [pics[0], pics[len(pics) // 2], pics[-1]]
     strip = Image.new("RGB", (picks[0].width, picks[0].height * len(picks)))
     for k, im in enumerate(picks):
         strip.paste(im, (0, k * im.height))
     palette = strip.quantize(colors=255)
-    frames_p = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
-    frames_p[0].save(tmp, save_all=True, append_images=frames_p[1:], duration=100, loop=0)
-    import os
-    os.replace(tmp, path)
-    return path
+    frames_p = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in pics]
+    frames_p[0].save(path, format="GIF", save_all=True, append_images=frames_p[1:], duration=100, loop=0)
 
 
 def _pyplot():
@@ -209,5 +239,5 @@ def run_figures(folder, case, header, rows, particles, frames=()) -> list[Path]:
             plt.close(fig)
             written.append(folder / "deposit.png")
     if len(frames) > 1:
-        written.append(write_animation(folder / "animation.gif", case, list(frames)))
+        written.append(write_animation(folder / "animation", case, list(frames)))
     return written
