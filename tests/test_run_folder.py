@@ -217,3 +217,28 @@ def test_a_full_disk_during_paraview_frames_leaves_no_half_frame(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
     assert json.loads((out / "summary.json").read_text())["status"] == "failed"
     assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+
+
+def test_run_log_keeps_what_was_printed_with_times_and_a_resume_appends(tmp_path):
+    import re
+    out = tmp_path / "R"
+    r = subprocess.run([sys.executable, "-m", "dumpflow", "run", "dam-break-obstacle", "--out", str(out),
+                        "--set", "time.end=0.04", "--set", "time.output_interval=0.01"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    log = (out / "run.log").read_text().splitlines()
+    stamp = re.compile(r"^\d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d{3}  ")
+    assert log and all(stamp.match(line) for line in log)
+    text = "\n".join(log)
+    for line in r.stderr.splitlines() + r.stdout.splitlines():     # everything printed (a pipe: no bar)
+        if line.strip():
+            assert line in text, line
+    assert "run.log" in r.stdout                                      # listed among the outputs
+    before = (out / "run.log").read_text()
+    r = subprocess.run([sys.executable, "-m", "dumpflow", "run", "dam-break-obstacle", "--out", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and (out / "run.log").read_text() == before      # a refused run leaves it alone
+    r = subprocess.run([sys.executable, "-m", "dumpflow", "resume", str(out), "--no-progress", "--set", "time.end=0.06"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    after = (out / "run.log").read_text()
+    assert after.startswith(before) and "resuming at t = 0.04" in after[len(before):]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import contextlib
 import sys
 from pathlib import Path
 
@@ -413,7 +414,7 @@ def _print_results(s: dict) -> None:
 
 def _print_outputs(out: Path) -> None:
     """Every output the run wrote."""
-    names = ["summary.json", "timeseries.csv", "history.h5", "case.toml", "particles_final.csv", "checkpoint.npz",
+    names = ["summary.json", "timeseries.csv", "history.h5", "case.toml", "run.log", "particles_final.csv", "checkpoint.npz",
              "snapshots.npz", "frames.npz"]
     have = [n for n in names if (out / n).exists()]
     for folder in ("figures", "paraview"):
@@ -431,6 +432,14 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.command is None:
         args = ap.parse_args(["run"] + (argv or []))
+    # a single run or a resume keeps what it prints in DIR/run.log (runlog)
+    one_run = args.command == "resume" or (args.command == "run" and getattr(args, "seeds", None) is None)
+    from .runlog import teed
+    with teed() if one_run else contextlib.nullcontext():
+        return _dispatch(args)
+
+
+def _dispatch(args) -> int:
     try:
         if getattr(args, "threads", None) is not None:
             from ._numba import request_threads

@@ -31,13 +31,17 @@ class Progress:
             return
         if self._bar is not None:
             self._bar.update(self._task, completed=min(t, self.total), info=info)
-            return
         frac = self.fraction(t)
         if self.total > self.t0 and frac >= self.next_log - 1e-9:
             el = time.perf_counter() - self.start
             eta = max(el * (1 - frac) / frac, 0.0) if frac > 0 else float("nan")
-            print(f"[dumpflow] {self.label}: t = {t:.4f} s of {self.total:g} s ({100 * frac:.0f} %), "
-                  f"wall {el:.1f} s, ETA {eta:.1f} s; {info}", file=sys.stderr, flush=True)
+            line = (f"[dumpflow] {self.label}: t = {t:.4f} s of {self.total:g} s ({100 * frac:.0f} %), "
+                    f"wall {el:.1f} s, ETA {eta:.1f} s; {info}")
+            if self._bar is not None:            # the bar shows it; the run's log gets the line
+                from .runlog import note
+                note(line)
+            else:
+                print(line, file=sys.stderr, flush=True)
             while self.next_log <= frac + 1e-9:
                 self.next_log += 0.1
 

@@ -17,7 +17,8 @@ from ..errors import DumpflowError
 
 LOCK = ".dumpflow.lock"
 OUTPUTS = ("summary.json", "timeseries.csv", "case.toml", "checkpoint.npz", "checkpoint.pkl", "history.h5",
-           "particles_final.csv", "snapshots.npz", "frames.npz", "figures", "paraview")
+           "particles_final.csv", "snapshots.npz", "frames.npz", "figures", "paraview", "run.log",
+           "deposit_profile.csv", "deposit_map.nc")
 
 
 def holds_a_run(out: Path) -> bool:

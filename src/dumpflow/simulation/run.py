@@ -161,7 +161,9 @@ class Simulation:
         if self.out is None:
             return self._run(resume)
         from ..output.run_folder import RunFolder
+        from ..runlog import attach
         with RunFolder(self.out, force=self.force, resume=resume):
+            attach(self.out / "run.log", append=resume)      # the folder is ours: what was printed goes there
             return self._run(resume)
 
     def _run(self, resume: bool) -> dict:
