@@ -31,19 +31,65 @@ def _save(fig, path: Path) -> None:
     write_atomic(path, buf.getvalue())
 
 
-def _water(ax, snap):
+def _water_colours():
+    """Blues up to 1/1.4 of its range: F = 1 a clear mid blue (beads and arrows stay visible on it)."""
+    from matplotlib import colormaps
+    from matplotlib.colors import ListedColormap
+    return ListedColormap(colormaps["Blues"](np.linspace(0.0, 1.0 / 1.4, 256)), name="water")
+FORCE_MAX_WEIGHTS = 20.0                             # the contact-force scale: 0 .. 20 bead weights
+
+
+def _water(ax, snap, colorbar=False):
+    """The water fraction F on the grid; with ``colorbar``, its scale beside the axes."""
     if "water_fraction" not in snap:
-        return
+        return None
     X, Y = np.meshgrid(snap["x_faces"], snap["y_faces"], indexing="ij")
-    ax.pcolormesh(X, Y, snap["water_fraction"], cmap="Blues", vmin=0, vmax=1.4, shading="flat")
+    mesh = ax.pcolormesh(X, Y, snap["water_fraction"], shading="flat", cmap=_water_colours(), vmin=0.0, vmax=1.0)
+    if colorbar:
+        cb = ax.figure.colorbar(mesh, ax=ax, fraction=0.03, pad=0.01, ticks=[0, 0.5, 1])
+        cb.set_label("water fraction F [-]")
+    return mesh
 
 
-def _beads(ax, snap, color="sienna", size=4):
+def _beads(ax, snap, color="sienna", size=4, label=True):
     if "particles" not in snap:
         return
     p, mob = snap["particles"], snap["mobile"]
-    ax.scatter(p[mob, 0], p[mob, 1], s=size, c=color, lw=0)
-    ax.scatter(p[~mob, 0], p[~mob, 1], s=size, c="k", lw=0)
+    ax.scatter(p[mob, 0], p[mob, 1], s=size, c=color, lw=0, label="beads" if label else None)
+    if (~mob).any():
+        ax.scatter(p[~mob, 0], p[~mob, 1], s=size, c="k", lw=0, label="fixed beads (door leaves)" if label else None)
+
+
+def _walls(ax, case):
+    """The walls the beads meet after the release (segments, the box's closed sides), dark grey;
+    the walls removed at the release (the gate) are not drawn."""
+    gone = set(case.settle.release_walls) if case.settle.enabled else set()
+    first = True
+    for w in case.walls:
+        if w.name in gone:
+            continue
+        lines = []
+        if w.type == "segment":
+            lines = [((w.a[0], w.b[0]), (w.a[1], w.b[1]))]
+        elif w.type == "box":
+            (x0, y0, _), (x1, y1, _) = w.lower, w.upper
+            sides = {"-x": ((x0, x0), (y0, y1)), "+x": ((x1, x1), (y0, y1)),
+                     "-y": ((x0, x1), (y0, y0)), "+y": ((x0, x1), (y1, y1))}
+            lines = [v for k, v in sides.items() if k not in w.open]
+        for xs, ys in lines:
+            ax.plot(xs, ys, color="0.3", lw=1.6, solid_capstyle="butt", label="walls" if first else None)
+            first = False
+
+
+def _frame(ax, case, snap):
+    """Axes in metres, equal aspect, up to the water grid's top or the highest bead."""
+    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
+    top = float(snap["y_faces"][-1]) if "y_faces" in snap else hi[1]
+    if "particles" in snap and len(snap["particles"]):
+        top = max(top, float((snap["particles"][:, 1] + snap["radius"]).max()))
+    top = min(hi[1], top + 0.02 * (hi[1] - lo[1]))
+    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], top), xlabel="x [m]", ylabel="y [m]")
+    ax.set_aspect("equal")
 
 
 def write_animation(path: Path, case, frames) -> Path:
@@ -65,8 +111,8 @@ def write_animation(path: Path, case, frames) -> Path:
     moving = []
     if "water_fraction" in first:
         X, Y = np.meshgrid(first["x_faces"], first["y_faces"], indexing="ij")
-        water = ax.pcolormesh(X, Y, first["water_fraction"], cmap="Blues", vmin=0, vmax=1.4, shading="flat",
-                              animated=True)
+        water = ax.pcolormesh(X, Y, first["water_fraction"], cmap=_water_colours(), vmin=0.0, vmax=1.0,
+                              shading="flat", animated=True)
         moving.append(water)
     if "particles" in first:
         beads = ax.scatter([], [], s=3, c="sienna", lw=0, animated=True)
@@ -153,57 +199,95 @@ def write_figures(folder, case, header, rows, snapshots, particles, frames=()) -
 
 
 def snapshot_figures(folder, case, snap) -> list[Path]:
-    """The figures of one snapshot: water, beads and markers; velocity vectors; contact forces."""
+    """The figures of one snapshot: water, beads and markers; velocity vectors; the contact
+    force network."""
     plt = _pyplot()
     folder = Path(folder)
     written = []
-    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
-    aspect = dict(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
-    t = snap["t"]
-    tag = f"{t:.2f}"
-    if t in case.output.snapshot_times or not case.output.snapshot_times:
-        fig, ax = plt.subplots(figsize=(9, 3.6))
-        _water(ax, snap)
-        if "markers" in snap:
-            m = snap["markers"]
-            ax.scatter(m[:, 0], m[:, 1], s=0.05, c="navy", lw=0, alpha=0.5)
-        _beads(ax, snap)
-        ax.set(title=f"{case.name}: water, beads and markers, t = {tag} s", **aspect)
-        ax.set_aspect("equal")
-        _save(fig, folder / f"snapshot_{tag}.png")
-        plt.close(fig)
-        written.append(folder / f"snapshot_{tag}.png")
+    tag = f"{snap['t']:.2f}"
+    figures = []
+    if snap["t"] in case.output.snapshot_times or not case.output.snapshot_times:
+        figures.append((f"snapshot_{tag}.png", snapshot_figure(case, snap)))
         if "velocity" in snap:
-            fig, ax = plt.subplots(figsize=(9, 3.6))
-            _water(ax, snap)
-            xc = 0.5 * (snap["x_faces"][1:] + snap["x_faces"][:-1])
-            yc = 0.5 * (snap["y_faces"][1:] + snap["y_faces"][:-1])
-            X, Y = np.meshgrid(xc, yc, indexing="ij")
-            v = snap["velocity"]
-            wet = snap["water_fraction"] > 0.5
-            step = max(1, len(xc) // 45)
-            sl = (slice(None, None, step), slice(None, None, step))
-            ax.quiver(X[sl][wet[sl]], Y[sl][wet[sl]], v[..., 0][sl][wet[sl]], v[..., 1][sl][wet[sl]],
-                      scale=8, width=0.0015, color="k")
-            _beads(ax, snap, size=3)
-            ax.set(title=f"{case.name}: water velocity [m/s] with the beads, t = {tag} s", **aspect)
-            ax.set_aspect("equal")
-            _save(fig, folder / f"vectors_{tag}.png")
-            plt.close(fig)
-            written.append(folder / f"vectors_{tag}.png")
-    if t in case.output.contact_force_times and "contact_force" in snap:
-        fig, ax = plt.subplots(figsize=(9, 3.6))
-        _water(ax, snap)
-        p, mob, f = snap["particles"], snap["mobile"], snap["contact_force"]
-        sc = ax.scatter(p[mob, 0], p[mob, 1], s=6, c=f[mob], cmap="inferno_r", lw=0,
-                        vmin=0, vmax=max(float(f[mob].max()), 1e-12))
-        fig.colorbar(sc, ax=ax, label="contact force [N]")
-        ax.set(title=f"{case.name}: bead contact forces, t = {tag} s", **aspect)
-        ax.set_aspect("equal")
-        _save(fig, folder / f"contact_forces_{tag}.png")
+            figures.append((f"vectors_{tag}.png", vectors_figure(case, snap)))
+    if snap["t"] in case.output.contact_force_times and "contact_force" in snap:
+        figures.append((f"contact_forces_{tag}.png", contact_figure(case, snap)))
+    for name, fig in figures:
+        _save(fig, folder / name)
         plt.close(fig)
-        written.append(folder / f"contact_forces_{tag}.png")
+        written.append(folder / name)
     return written
+
+
+def snapshot_figure(case, snap):
+    """Water (F, with its colour bar), the markers as the flow's texture, beads, walls (Fig. 3)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    _water(ax, snap, colorbar=True)
+    if "markers" in snap:
+        m = snap["markers"]
+        # small, dark and half transparent: 38,000 of them draw the flow's texture, not grain
+        ax.scatter(m[:, 0], m[:, 1], s=0.15, c="k", lw=0, alpha=0.35, rasterized=True, label="markers")
+    _beads(ax, snap)
+    _walls(ax, case)
+    _frame(ax, case, snap)
+    ax.set_title(f"{case.name}: water, beads and markers, t = {snap['t']:.2f} s")
+    ax.legend(loc="upper right", fontsize=7, markerscale=3, framealpha=0.9)
+    return fig
+
+
+def vectors_figure(case, snap, reference=0.5):
+    """Water velocity [m/s] in the wet cells with a ``reference`` arrow, beads and walls (Fig. 5)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    _water(ax, snap)
+    xc = 0.5 * (snap["x_faces"][1:] + snap["x_faces"][:-1])
+    yc = 0.5 * (snap["y_faces"][1:] + snap["y_faces"][:-1])
+    X, Y = np.meshgrid(xc, yc, indexing="ij")
+    v = snap["velocity"]
+    wet = snap["water_fraction"] > 0.5
+    step = max(1, len(xc) // 45)
+    sl = (slice(None, None, step), slice(None, None, step))
+    q = ax.quiver(X[sl][wet[sl]], Y[sl][wet[sl]], v[..., 0][sl][wet[sl]], v[..., 1][sl][wet[sl]],
+                  scale=8, scale_units="width", width=0.0015, color="k")
+    ax.quiverkey(q, 0.88, 1.04, reference, f"{reference:g} m/s", labelpos="E", coordinates="axes",
+                 fontproperties={"size": 8})
+    beads = "particles" in snap
+    if beads:
+        _beads(ax, snap, size=3, label=False)
+    _walls(ax, case)
+    _frame(ax, case, snap)
+    ax.set_title(f"{case.name}: water velocity{' with the beads' if beads else ''}, t = {snap['t']:.2f} s",
+                 loc="left")
+    return fig
+
+
+def contact_figure(case, snap):
+    """The contact force network (Fig. 6): a line between the centres of each pair in contact,
+    its width and colour the normal force in bead weights on a fixed scale (0 to
+    ``FORCE_MAX_WEIGHTS``), so that figures at different times compare."""
+    from matplotlib.collections import LineCollection
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    _water(ax, snap)
+    p, mob = snap["particles"], snap["mobile"]
+    ax.scatter(p[mob, 0], p[mob, 1], s=4, c="0.8", lw=0)
+    if (~mob).any():
+        ax.scatter(p[~mob, 0], p[~mob, 1], s=4, c="k", lw=0)
+    r = float(snap["radius"][mob].max())
+    weight = case.particles.density * 4.0 / 3.0 * np.pi * r ** 3 * abs(case.gravity[1])
+    pairs = np.asarray(snap.get("contact_pairs", np.zeros((0, 2), int)), int).reshape(-1, 2)
+    fn = np.asarray(snap.get("contact_normal_force", np.zeros(0)), float) / weight
+    segments = np.stack([p[pairs[:, 0]], p[pairs[:, 1]]], axis=1) if len(pairs) else np.zeros((0, 2, 2))
+    net = LineCollection(segments, array=fn, cmap="inferno_r", norm=plt.Normalize(0.0, FORCE_MAX_WEIGHTS),
+                         linewidths=0.4 + 2.6 * np.clip(fn / FORCE_MAX_WEIGHTS, 0, 1))
+    ax.add_collection(net)
+    cb = fig.colorbar(net, ax=ax, fraction=0.03, pad=0.01)
+    cb.set_label(f"normal force / bead weight ({1e3 * weight:.2g} mN)")
+    _walls(ax, case)
+    _frame(ax, case, snap)
+    ax.set_title(f"{case.name}: contact force network, t = {snap['t']:.2f} s ({len(pairs)} contacts)")
+    return fig
 
 
 def run_figures(folder, case, header, rows, particles, frames=()) -> list[Path]:
@@ -215,29 +299,65 @@ def run_figures(folder, case, header, rows, particles, frames=()) -> list[Path]:
     lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
     gauges = [i for i, h in enumerate(header) if h.startswith("gauge_")]
     if gauges and len(rows):
-        fig, ax = plt.subplots(figsize=(7, 3.5))
-        for i in gauges:
-            name = header[i][6:-2]
-            ax.plot(rows[:, 0], rows[:, i], lw=2.5 if name == "A" else 1.0, label=name)
-        ax.set(xlabel="t [s]", ylabel="water level [m]", title=f"{case.name}: water level at the gauges")
-        ax.legend(fontsize=8)
+        fig = gauges_figure(case, header, rows)
         _save(fig, folder / "gauges.png")
         plt.close(fig)
         written.append(folder / "gauges.png")
     if particles is not None and "deposit" in case.metrics and case.deposit is not None:
-        from ..diagnostics.deposit import deposit_profile as thickness_profile
-        live = particles["mobile"] & ~particles["lost"]
-        if live.any():
-            d = 2.0 * float(particles["radius"][live].max())
-            x, h = thickness_profile(particles["pos"][live, 0], particles["pos"][live, 1], particles["radius"][live],
-                                     case.deposit.floor_y, case.deposit.bin_width or d, (lo[0], hi[0]))
-            fig, ax = plt.subplots(figsize=(7, 3))
-            ax.step(x, h, where="mid", color="sienna")
-            ax.axhline(case.deposit.min_thickness or d, color="grey", lw=0.8, ls="--")
-            ax.set(xlabel="x [m]", ylabel="bed thickness [m]", title=f"{case.name}: deposit profile at the end")
+        fig = deposit_figure(case, particles)
+        if fig is not None:
             _save(fig, folder / "deposit.png")
             plt.close(fig)
             written.append(folder / "deposit.png")
     if len(frames) > 1:
         written.append(write_animation(folder / "animation", case, list(frames)))
     return written
+
+
+def gauges_figure(case, header, rows):
+    """The water level at every gauge against time, each with its position; A emphasised (Fig. 4)."""
+    plt = _pyplot()
+    where = {g.name: g.x for g in case.all_gauges()}
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    styles = ["-", "--", "-.", ":"]
+    for k, i in enumerate(i for i, h in enumerate(header) if h.startswith("gauge_")):
+        name = header[i][6:-2]
+        x = where.get(name)
+        label = f"{name} (x = {x:+.2f} m)" if x is not None else name
+        ax.plot(rows[:, 0], rows[:, i], lw=2.4 if name == "A" else 1.1, ls="-" if name == "A" else styles[k % 4],
+                label=label, zorder=3 if name == "A" else 2)
+    ax.set(xlabel="t [s]", ylabel="water level [m]", title=f"{case.name}: water level at the gauges")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def deposit_figure(case, particles):
+    """The deposit's thickness profile at the end with its threshold, width and height marked."""
+    from ..diagnostics.deposit import deposit_metrics, deposit_profile
+    plt = _pyplot()
+    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
+    live = particles["mobile"] & ~particles["lost"]
+    if not live.any():
+        return None
+    d = 2.0 * float(particles["radius"][live].max())
+    bin_w, thick = case.deposit.bin_width or d, case.deposit.min_thickness or d
+    pos, r = particles["pos"][live], particles["radius"][live]
+    x, h = deposit_profile(pos[:, 0], pos[:, 1], r, case.deposit.floor_y, bin_w, (lo[0], hi[0]))
+    m = deposit_metrics(pos[:, 0], pos[:, 1], r, case.deposit.floor_y, bin_w, thick, (lo[0], hi[0]))
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    ax.step(x, h, where="mid", color="sienna", label="bed thickness")
+    ax.axhline(thick, color="grey", lw=0.8, ls="--", label=f"threshold of the width ({1e3 * thick:.3g} mm)")
+    over = np.flatnonzero(h >= thick)
+    if len(over):
+        x0, x1 = x[over[0]] - 0.5 * bin_w, x[over[-1]] + 0.5 * bin_w
+        ax.annotate("", (x0, -0.08 * h.max()), (x1, -0.08 * h.max()), annotation_clip=False,
+                    arrowprops=dict(arrowstyle="<->", color="k", lw=0.8))
+        ax.text(0.5 * (x0 + x1), -0.16 * h.max(), f"width {m['width_m']:.3f} m", ha="center", va="top", fontsize=8)
+        k = int(np.argmax(h))
+        ax.annotate(f"height {m['height_m']:.3f} m", (x[k], h[k]), (x[k] + 0.05 * (hi[0] - lo[0]), h[k]),
+                    fontsize=8, arrowprops=dict(arrowstyle="->", lw=0.6))
+    ax.set(xlabel="x [m]", ylabel="bed thickness [m]", ylim=(-0.25 * max(h.max(), thick), 1.15 * max(h.max(), thick)),
+           title=f"{case.name}: deposit at the end (central 90 % within {m['span90_m']:.3f} m)")
+    ax.legend(fontsize=8, loc="upper left")
+    return fig

@@ -278,11 +278,28 @@ def take_snapshot(sim) -> dict:
         snap["radius"] = p.radius.copy()
         snap["mobile"] = p.mobile.copy()
         snap["contact_force"] = np.sqrt((p.contact_force ** 2).sum(axis=1))
+        snap["contact_pairs"], snap["contact_normal_force"] = contact_network(dem)
         snap["particle_velocity"] = p.vel[:, :2].copy()
         if f is not None:
             # the water velocity at each bead the coupled step used (0 outside the water)
             snap["water_velocity_at_particles"] = p.drag_vel[:, :2].copy()
     return snap
+
+
+def contact_network(dem) -> tuple:
+    """The contacts of the last DEM step, each once: (pairs (k, 2) of particle indices, the normal
+    force [N] of each), from the force buffer of the neighbour lists (``particles.forces``)."""
+    nl, p = dem.neighbors, dem.particles
+    owner = np.repeat(np.arange(len(nl.offsets) - 1), np.diff(nl.offsets))
+    j = nl.index
+    once = (nl.mirror < 0) | (j > owner)                 # a mobile pair by its lower index
+    f = nl.pair[:, :3]
+    touching = once & np.any(f != 0.0, axis=1)
+    i, j, f = owner[touching], j[touching], f[touching]
+    d = p.pos[j] - p.pos[i]
+    n = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
+    fn = -(f * n).sum(axis=1)                            # the force on i pushes it away from j
+    return np.stack([i, j], axis=1).astype(np.int32), np.maximum(fn, 0.0)
 
 
 def take_frame(sim) -> dict:

@@ -1,0 +1,81 @@
+"""The figures a user reads: what each one must show (axes, scales, legends, artists), drawn from
+the snapshot of a short hopper run."""
+import numpy as np
+import pytest
+
+from dumpflow.case import load_case
+from dumpflow.plotting import figures as fg
+from dumpflow.plotting.redraw import load_snapshots
+
+from .test_cli import run_cli
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("fig") / "hopper"
+    code, _, err = run_cli(["run", "hopper", "--out", str(out), "--no-progress", "--set", "settle.max_time=0.2",
+                            "--set", "time.end=0.04", "--set", "output.markers=2000", "--set", "output.paraview_interval=0",
+                            "--set", "output.snapshot_times=[0.04]", "--set", "output.contact_force_times=[0.04]"])
+    assert code == 0, err
+    return out, load_case(str(out / "case.toml")), load_snapshots(out / "snapshots.npz")[0]
+
+
+def test_snapshot_has_the_water_scale_a_legend_the_walls_and_no_empty_sky(run):
+    _, case, snap = run
+    fig = fg.snapshot_figure(case, snap)
+    ax, cbar = fig.axes
+    assert cbar.get_ylabel() == "water fraction F [-]" and cbar.get_ylim() == (0.0, 1.0)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert {"markers", "beads", "fixed beads (door leaves)", "walls"} <= set(labels)
+    top = max(float(snap["y_faces"][-1]), float((snap["particles"][:, 1] + snap["radius"]).max()))
+    assert top <= ax.get_ylim()[1] <= top + 0.02 * 0.52 + 1e-9          # up to the highest bead, not 0.52 m
+    assert ax.get_xlabel() == "x [m]" and ax.get_ylabel() == "y [m]"
+    walls = [ln for ln in ax.get_lines() if ln.get_label() == "walls"]
+    assert walls and len(ax.get_lines()) == 5                 # the tank's floor and sides, the hopper's two
+    assert not any(np.allclose(ln.get_ydata(), [0.3, 0.3]) for ln in ax.get_lines())   # not the removed gate
+
+
+def test_vectors_have_a_reference_arrow_and_say_what_they_show(run):
+    from matplotlib.quiver import QuiverKey
+    _, case, snap = run
+    fig = fg.vectors_figure(case, snap)
+    ax = fig.axes[0]
+    keys = [a for a in ax.get_children() if isinstance(a, QuiverKey)]
+    assert len(keys) == 1 and keys[0].text.get_text() == "0.5 m/s"
+    assert "with the beads" in ax.get_title(loc="left")
+    water = {k: v for k, v in snap.items() if k not in ("particles", "radius", "mobile", "contact_force",
+                                                          "contact_pairs", "contact_normal_force")}
+    assert "with the beads" not in fg.vectors_figure(case, water).axes[0].get_title(loc="left")
+
+
+def test_contact_forces_are_a_network_on_a_fixed_scale(run):
+    from matplotlib.collections import LineCollection
+    _, case, snap = run
+    fig = fg.contact_figure(case, snap)
+    ax, cbar = fig.axes
+    (net,) = [c for c in ax.collections if isinstance(c, LineCollection)]
+    pairs = snap["contact_pairs"]
+    assert len(net.get_segments()) == len(pairs) > 100                  # the settled beads touch
+    assert net.norm.vmin == 0.0 and net.norm.vmax == fg.FORCE_MAX_WEIGHTS   # the same scale at every time
+    assert "bead weight" in cbar.get_ylabel()
+    i, j = pairs[:, 0], pairs[:, 1]
+    gap = np.linalg.norm(snap["particles"][i] - snap["particles"][j], axis=1) - snap["radius"][i] - snap["radius"][j]
+    assert gap.max() < 1e-3 and (snap["contact_normal_force"] >= 0).all()    # pairs in contact, no tension
+
+
+def test_gauges_say_where_they_are_and_the_deposit_marks_width_and_height(run):
+    out, case, _ = run
+    header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
+    rows = np.genfromtxt(out / "timeseries.csv", delimiter=",", skip_header=1)
+    fig = fg.gauges_figure(case, header, rows)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert "A (x = +0.30 m)" in labels and "L30 (x = -0.30 m)" in labels
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines()}
+    assert lines["A (x = +0.30 m)"].get_linewidth() > lines["L30 (x = -0.30 m)"].get_linewidth()
+    p = np.genfromtxt(out / "particles_final.csv", delimiter=",", names=True)
+    particles = {"pos": np.stack([p["x_m"], p["y_m"], p["z_m"]], axis=1), "radius": 0.5 * p["diameter_m"],
+                 "mobile": p["fixed"] == 0, "lost": p["lost"] == 1}
+    fig = fg.deposit_figure(case, particles)
+    words = " ".join(t.get_text() for t in fig.axes[0].texts)
+    assert "width" in words and "height" in words
+    assert any("threshold" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
