@@ -79,3 +79,34 @@ def test_gauges_say_where_they_are_and_the_deposit_marks_width_and_height(run):
     words = " ".join(t.get_text() for t in fig.axes[0].texts)
     assert "width" in words and "height" in words
     assert any("threshold" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
+
+
+def test_sloshing_reports_its_period_against_linear_theory_and_draws_it(tmp_path):
+    import json
+    from matplotlib import pyplot as plt
+    code, _, err = run_cli(["run", "sloshing", "--out", str(tmp_path), "--no-progress", "--set",
+                            "fluid.grid.cell_size=0.01", "--set", "time.end=3.2", "--set", "output.paraview_interval=0"])
+    assert code == 0, err
+    s = json.loads((tmp_path / "summary.json").read_text())["sloshing"]
+    # omega^2 = g k tanh(k h), k = pi / 0.9 m, h = 0.17 m: 1.4716 s (analytic_sloshing_modes.csv)
+    assert s["linear_theory_period_s"] == pytest.approx(1.4716, abs=1e-4)
+    assert s["periods_measured"] >= 1 and abs(s["period_error_rel"]) < 0.01
+    assert (tmp_path / "figures" / "sloshing.png").stat().st_size > 1000
+    rows = np.genfromtxt(tmp_path / "timeseries.csv", delimiter=",", names=True)
+    fig = fg.sloshing_figure(load_case(str(tmp_path / "case.toml")), {n: rows[n] for n in rows.dtype.names})
+    assert "linear theory 1.4716 s" in fig.axes[0].get_title()
+    plt.close(fig)
+
+
+def test_the_dam_break_front_is_drawn_beside_martin_and_moyce(tmp_path):
+    from matplotlib import pyplot as plt
+    code, _, err = run_cli(["run", "dam-break", "--out", str(tmp_path), "--no-progress", "--set", "time.end=0.2",
+                            "--set", "fluid.grid.cell_size=0.005", "--set", "output.paraview_interval=0"])
+    assert code == 0, err
+    assert (tmp_path / "figures" / "front.png").exists()
+    rows = np.genfromtxt(tmp_path / "timeseries.csv", delimiter=",", names=True)
+    fig = fg.front_figure(load_case(str(tmp_path / "case.toml")), {n: rows[n] for n in rows.dtype.names})
+    ours, mm = fig.axes[0].get_lines()
+    assert mm.get_label() == "Martin & Moyce (1952), Table 2" and len(mm.get_xdata()) == len(fg.martin_moyce_table2())
+    assert ours.get_ydata()[0] == pytest.approx(1.0, abs=0.1)          # Z starts at the column's width
+    plt.close(fig)

@@ -380,7 +380,7 @@ def _cmd_run(args) -> int:
 
 _RESULT_KEYS = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
                 "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
-                "water_volume_rel_error", "fluid_max_speed_m_s", "gauges"]
+                "water_volume_rel_error", "fluid_max_speed_m_s", "gauges", "points", "sloshing"]
 
 
 def _print_results(s: dict) -> None:

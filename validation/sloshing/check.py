@@ -14,24 +14,18 @@ from common import Report, main_guard, read_table, run_case  # noqa: E402
 HERE = Path(__file__).resolve().parent
 
 
-def zero_crossings(t, h):
-    down = np.where((h[:-1] > 0) & (h[1:] <= 0))[0]
-    return t[down] - h[down] * (t[down + 1] - t[down]) / (h[down + 1] - h[down])
-
-
 def main() -> int:
     ref = next(float(row["period_s"]) for row in read_table(HERE / "analytic_sloshing_modes.csv")
                if row["case"] == "project_tank" and row["mode"] == "1")
     s, ts = run_case("sloshing", HERE / "out")
     h = ts["gauge_left_m"] - 0.17
-    tc = zero_crossings(ts["t_s"], h)
-    period = float(np.diff(tc).mean())
+    period = s["sloshing"]["period_s"]                 # dumpflow's own zero-crossing period (SloshingProbe)
     r = Report("sloshing", HERE)
     r.reference = "linear potential theory, omega^2 = g k tanh(k h) (analytic_sloshing_modes.csv, ../shared/validation-data)"
     r.check("period error vs linear theory", abs(period / ref - 1), 0.01)
     r.check("water volume relative error", abs(s["water_volume_rel_error"]), 1e-6)
     late = np.abs(h[ts["t_s"] > ts["t_s"][-1] - ref / 2]).max()
-    r.figures.update({"period_s": round(period, 5), "reference_period_s": ref, "periods_measured": len(tc) - 1,
+    r.figures.update({"period_s": round(period, 5), "reference_period_s": ref, "periods_measured": s["sloshing"]["periods_measured"],
                       "amplitude_last_half_period_m": float(late), "initial_amplitude_m": 0.0034,
                       "fluid_steps": s["fluid_steps"], "wall_time_s": round(s["wall_time_s"], 2)})
     r.plot("gauge", lambda ax: ax.plot(ts["t_s"], h * 1e3, label="left wall"), "t [s]", "eta [mm]",

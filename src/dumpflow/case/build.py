@@ -159,6 +159,11 @@ def build_probes(case: Case, model) -> list:
             out.append(pr.DamBreakProbe(case.dam_break.column_width, case.dam_break.column_height))
         for g in case.all_gauges():
             out.append(pr.GaugeProbe(g.name, g.x, g.z))
+        sloshing = case.sloshing_mode()
+        if sloshing is not None and case.all_gauges():
+            level, mode = sloshing
+            (flo, fhi), g = case.fluid_box(), case.all_gauges()[0]
+            out.append(pr.SloshingProbe(g.name, level, fhi[0] - flo[0], level - flo[1], mode, abs(case.gravity[1])))
         for q in case.points:                # z: the particles' plane in 2D, the middle of the domain in 3D
             z = q.z if (q.z is not None and case.dimension == 3) else (
                 0.5 * (lo[2] + hi[2]) if case.dimension == 3 else float(model.fluid.grid.faces[2][0]))

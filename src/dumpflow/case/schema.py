@@ -205,6 +205,14 @@ class Case(_Section):
         if dup:
             raise ValueError(f"gauges: the names {dup} are used twice; each gauge needs its own name")
 
+    def sloshing_mode(self):
+        """(still level [m], mode) when the water starts as one sloshing mode (a ``level`` region
+        with an amplitude), else None."""
+        regions = self.fluid.water if self.fluid is not None else []
+        if len(regions) == 1 and getattr(regions[0], "type", "") == "level" and regions[0].amplitude != 0.0:
+            return float(regions[0].level), int(regions[0].mode)
+        return None
+
     def all_gauges(self) -> list[Gauge]:
         return list(self.gauges) + (list(self.dam_break.gauges) if self.dam_break is not None else [])
 

@@ -11,6 +11,8 @@
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -65,3 +67,21 @@ def leading_edge(model, z=None) -> float:
     if gr.solid[i + 1, 0, k]:
         return float(gr.faces[0][i + 1])
     return float(xc[i] + (F[i] - 0.5) / (F[i] - F[i + 1]) * (xc[i + 1] - xc[i]))
+
+
+def linear_sloshing_period(length: float, depth: float, mode: int, g: float) -> float:
+    """Period [s] of the n-th standing wave in a tank of ``length`` [m] and water ``depth`` [m],
+    linear potential theory: omega^2 = g k tanh(k h), k = n pi / L (Lamb 1932, art. 257)."""
+    k = mode * math.pi / length
+    return 2.0 * math.pi / math.sqrt(g * k * math.tanh(k * depth))
+
+
+def zero_crossing_period(t, eta):
+    """(mean period [s], number of periods) from the downward zero crossings of eta(t),
+    each found by linear interpolation; (nan, 0) with fewer than two crossings."""
+    t, eta = np.asarray(t, float), np.asarray(eta, float)
+    down = np.where((eta[:-1] > 0) & (eta[1:] <= 0))[0]
+    tc = t[down] - eta[down] * (t[down + 1] - t[down]) / (eta[down + 1] - eta[down])
+    if len(tc) < 2:
+        return float("nan"), 0
+    return float(np.diff(tc).mean()), len(tc) - 1

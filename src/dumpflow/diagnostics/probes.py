@@ -16,7 +16,7 @@ from .bed import bed_height, solid_fraction
 from .contacts import contact_stats
 from .deposit import deposit_metrics
 from .dump import bottom_surge_radius, classify, cloud_numbers, mound
-from .free_surface import column_level, front_position, leading_edge
+from .free_surface import column_level, front_position, leading_edge, linear_sloshing_period, zero_crossing_period
 
 
 class Probe:
@@ -255,6 +255,24 @@ class PointProbe(Probe):
         return {"points": {self.name: {"x_m": self.at[0], "y_m": self.at[1], "z_m": self.at[2],
                                        "max_speed_m_s": float(speed.max()), "p_min_Pa": float(values[:, -1].min()),
                                        "p_max_Pa": float(values[:, -1].max())}}}
+
+
+class SloshingProbe(Probe):
+    """The sloshing period at a gauge (from the downward zero crossings of its level about the
+    still level) against linear theory for the mode the water started in (``summary.json``:
+    ``sloshing``)."""
+
+    def __init__(self, gauge, still_level, length, depth, mode, g):
+        self.column = f"gauge_{gauge}_m"
+        self.gauge, self.still = gauge, float(still_level)
+        self.theory = linear_sloshing_period(length, depth, mode, g)
+
+    def summarise(self, t, values, model, table):
+        period, n = zero_crossing_period(table["t_s"], table[self.column] - self.still)
+        out = {"gauge": self.gauge, "linear_theory_period_s": self.theory, "periods_measured": n}
+        if n:
+            out.update(period_s=period, period_error_rel=period / self.theory - 1.0)
+        return {"sloshing": out}
 
 
 class DamBreakProbe(Probe):

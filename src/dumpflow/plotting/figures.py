@@ -309,6 +309,17 @@ def run_figures(folder, case, header, rows, particles, frames=()) -> list[Path]:
             _save(fig, folder / "deposit.png")
             plt.close(fig)
             written.append(folder / "deposit.png")
+    table = {h: rows[:, i] for i, h in enumerate(header)} if len(rows) else {}
+    if case.dam_break is not None and "front_x_m" in table:
+        fig = front_figure(case, table)
+        _save(fig, folder / "front.png")
+        plt.close(fig)
+        written.append(folder / "front.png")
+    if case.sloshing_mode() is not None and case.all_gauges() and len(rows) > 2:
+        fig = sloshing_figure(case, table)
+        _save(fig, folder / "sloshing.png")
+        plt.close(fig)
+        written.append(folder / "sloshing.png")
     if len(frames) > 1:
         written.append(write_animation(folder / "animation", case, list(frames)))
     return written
@@ -360,4 +371,51 @@ def deposit_figure(case, particles):
     ax.set(xlabel="x [m]", ylabel="bed thickness [m]", ylim=(-0.25 * max(h.max(), thick), 1.15 * max(h.max(), thick)),
            title=f"{case.name}: deposit at the end (central 90 % within {m['span90_m']:.3f} m)")
     ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def martin_moyce_table2():
+    """Martin & Moyce (1952), Table 2 (n^2 = 2): (T, Z) of the surge front, shipped beside the
+    cases (``cases/data/mm1952_front_table2.csv``, its sources in its header)."""
+    from importlib.resources import files
+    path = files("dumpflow") / "cases" / "data" / "mm1952_front_table2.csv"
+    rows = [ln.split(",") for ln in path.read_text().splitlines() if ln and not ln.startswith(("#", "T_"))]
+    return np.array([[float(r[0]), float(r[1])] for r in rows])
+
+
+def front_figure(case, table):
+    """The surge front Z = x/a against T = t sqrt(2 g / a) beside Martin & Moyce's Table 2."""
+    plt = _pyplot()
+    a = case.dam_break.column_width
+    T = table["t_s"] * np.sqrt(2.0 * abs(case.gravity[1]) / a)
+    mm = martin_moyce_table2()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(T, table["front_x_m"] / a, color="C0", label=f"{case.name} (a = {a:g} m)")
+    ax.plot(mm[:, 0], mm[:, 1], "ks", ms=4, mfc="none", label="Martin & Moyce (1952), Table 2")
+    ax.set(xlabel="T = t (2 g / a)$^{1/2}$ [-]", ylabel="Z = x$_{front}$ / a [-]",
+           title=f"{case.name}: surge front against the experiment", xlim=(0, max(T[-1], mm[-1, 0]) * 1.02))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def sloshing_figure(case, table):
+    """The free surface at the first gauge about the still level, its zero-crossing period and
+    linear theory's (``diagnostics.free_surface``)."""
+    from ..diagnostics.free_surface import linear_sloshing_period, zero_crossing_period
+    plt = _pyplot()
+    level, mode = case.sloshing_mode()
+    g = case.all_gauges()[0]
+    (flo, fhi) = case.fluid_box()
+    eta = table[f"gauge_{g.name}_m"] - level
+    period, n = zero_crossing_period(table["t_s"], eta)
+    theory = linear_sloshing_period(fhi[0] - flo[0], level - flo[1], mode, abs(case.gravity[1]))
+    fig, ax = plt.subplots(figsize=(7, 3.3))
+    ax.plot(table["t_s"], 1e3 * eta, color="C0", label=f"gauge {g.name} (x = {g.x:+.3f} m)")
+    ax.axhline(0.0, color="grey", lw=0.6)
+    found = f"period {period:.4f} s over {n} periods" if n else "fewer than two zero crossings"
+    ax.set(xlabel="t [s]", ylabel="surface above the still level [mm]",
+           title=f"{case.name}: mode {mode}, {found}; linear theory {theory:.4f} s")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
     return fig
