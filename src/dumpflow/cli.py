@@ -105,6 +105,12 @@ def _parser() -> argparse.ArgumentParser:
                                     "from DIR/case.toml, timeseries.csv, snapshots.npz and particles_final.csv.")
     pl.add_argument("dir", help="the run's output folder")
 
+    rp = sub.add_parser("report", help="write DIR/report.html again from a run's files",
+                        description="One self-contained page of a run (DIR/report.html): the results with units, "
+                                    "the comparison with a reference where there is one, every figure and the "
+                                    "animation embedded, the warnings, the resolved case, the run time and machine.")
+    rp.add_argument("dir", help="the run's output folder")
+
     v = sub.add_parser("validate", help="run every validation check and write one report",
                        description="Run validation/<case>/check.py for every case (long: minutes), each against "
                                    "its reference data and tolerance, and write REPORT.md and report.json.")
@@ -214,6 +220,13 @@ def _interrupted_message(sim, out) -> str:
     else:
         ck = "no checkpoint (the run stopped before its first one: run it again)"
     return f"dumpflow: interrupted at t = {t:.6g} s; the outputs up to then and {ck} are in {out}"
+
+
+def _cmd_report(args) -> int:
+    from .plotting.report import write_report
+    path = write_report(Path(args.dir))
+    print(f"{path}")
+    return 0
 
 
 def _cmd_plot(args) -> int:
@@ -378,35 +391,10 @@ def _cmd_run(args) -> int:
     return 0
 
 
-_RESULT_KEYS = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
-                "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
-                "water_volume_rel_error", "fluid_max_speed_m_s", "gauges", "points", "sloshing"]
-
-
 def _print_results(s: dict) -> None:
-    """The run's main numbers, one per line, rounded, with their units (nested ones flattened:
-    ``deposit span90`` rather than a dictionary)."""
-    from .output.history import units_of
-    rows = []
-
-    def add(key, v):
-        if isinstance(v, dict):
-            for k, x in v.items():
-                add(f"{key}.{k}", x)
-        elif isinstance(v, bool) or v is None:
-            return
-        elif isinstance(v, (int, float)):
-            unit = "1/s" if key.endswith("_per_s") else units_of(key)
-            name = key
-            for suf in ("_per_s", "_m_s", "_m3", "_rel", "_J", "_s", "_m"):
-                if name.endswith(suf):
-                    name = name[: -len(suf)]
-                    break
-            text = f"{v:d}" if isinstance(v, int) else f"{v:.4g}"
-            rows.append((name.replace("_", " ").replace(".", " "), text + ("" if unit == "1" else f" {unit}")))
-    for k in _RESULT_KEYS:
-        if k in s:
-            add(k, s[k])
+    """The run's main numbers, one per line, rounded, with their units (``output.history.result_rows``)."""
+    from .output.history import result_rows
+    rows = result_rows(s)
     width = max((len(n) for n, _ in rows), default=0)
     for n, t in rows:
         print(f"{n:<{width}}  {t}")
@@ -414,7 +402,7 @@ def _print_results(s: dict) -> None:
 
 def _print_outputs(out: Path) -> None:
     """Every output the run wrote."""
-    names = ["summary.json", "timeseries.csv", "history.h5", "case.toml", "run.log", "particles_final.csv", "checkpoint.npz",
+    names = ["report.html", "summary.json", "timeseries.csv", "history.h5", "case.toml", "run.log", "particles_final.csv", "checkpoint.npz",
              "snapshots.npz", "frames.npz"]
     have = [n for n in names if (out / n).exists()]
     for folder in ("figures", "paraview"):
@@ -450,6 +438,8 @@ def _dispatch(args) -> int:
             return _cmd_check(args)
         if args.command == "plot":
             return _cmd_plot(args)
+        if args.command == "report":
+            return _cmd_report(args)
         if args.command == "resume":
             return _cmd_resume(args)
         if args.command == "validate":

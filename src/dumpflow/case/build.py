@@ -218,6 +218,8 @@ def build_writers(case: Case, model, out) -> list:
     dump = next((p for p in writers[0].probes if isinstance(p, DumpProbe)), None)
     if dump is not None:                     # the mound as files, the cloud and mound figures
         writers.append(wr.DumpWriter(dump, o.figures))
+    if o.figures:
+        writers.append(wr.ReportWriter())    # last: it shows what the others wrote
     return writers
 
 

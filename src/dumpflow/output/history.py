@@ -47,3 +47,35 @@ def write_history(path, header, rows, summary: dict, case_toml: str, long_names=
     for name, (value, units, long) in positions.items():
         ds[name] = ((), float(value), {"units": units, "long_name": long})
     return write_netcdf(ds, Path(path))
+
+
+RESULT_KEYS = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
+               "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
+               "water_volume_rel_error", "fluid_max_speed_m_s", "gauges", "points", "sloshing", "cloud", "mound",
+               "terminal_velocity_m_s"]
+
+
+def result_rows(summary: dict, keys=RESULT_KEYS) -> list[tuple[str, str]]:
+    """A run's main numbers as (name, value with its unit), rounded, nested ones flattened
+    (``deposit span90``): what the end of a run prints and the report shows."""
+    rows = []
+
+    def add(key, v):
+        if isinstance(v, dict):
+            for k, x in v.items():
+                add(f"{key}.{k}", x)
+        elif isinstance(v, bool) or v is None or isinstance(v, str):
+            return
+        elif isinstance(v, (int, float)):
+            unit = "1/s" if key.endswith("_per_s") else units_of(key)
+            name = key
+            for suf in ("_per_s", "_m_s", "_m3", "_rel", "_J", "_Pa", "_s", "_m"):
+                if name.endswith(suf):
+                    name = name[: -len(suf)]
+                    break
+            text = f"{v:d}" if isinstance(v, int) else f"{v:.4g}"
+            rows.append((name.replace("_", " ").replace(".", " "), text + ("" if unit == "1" else f" {unit}")))
+    for k in keys:
+        if k in summary:
+            add(k, summary[k])
+    return rows

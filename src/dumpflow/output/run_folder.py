@@ -17,7 +17,7 @@ from ..errors import DumpflowError
 
 LOCK = ".dumpflow.lock"
 OUTPUTS = ("summary.json", "timeseries.csv", "case.toml", "checkpoint.npz", "checkpoint.pkl", "history.h5",
-           "particles_final.csv", "snapshots.npz", "frames.npz", "figures", "paraview", "run.log",
+           "particles_final.csv", "snapshots.npz", "frames.npz", "figures", "paraview", "run.log", "report.html",
            "deposit_profile.csv", "deposit_map.nc")
 
 

@@ -314,3 +314,15 @@ def take_frame(sim) -> dict:
         fr["particles"] = p.pos[:, :2].astype(np.float32)
         fr["mobile"] = p.mobile.copy()
     return fr
+
+
+class ReportWriter(Writer):
+    """``report.html`` (``plotting.report``): written in ``close``, after the figures are drawn
+    (it is the last writer), for a run that completed, was interrupted or diverged."""
+
+    name = "report"
+
+    def close(self, sim):
+        if sim.status in ("completed", "interrupted", "diverged"):
+            from ..plotting.report import write_report
+            write_report(sim.out)           # summary.json is written before any writer finishes
