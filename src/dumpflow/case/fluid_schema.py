@@ -44,9 +44,9 @@ class GridSpec(_Section):
                  Annotated[int, Field(ge=1, le=100_000)]] | None = Field(None, description=(
                      "cells along x, y, z [-] (z: 1 in 2D)"))
     cell_size: float | None = Field(None, gt=0, description="uniform cell size [m]; cells = extent / size, rounded")
-    x: list[Block] | None = None
-    y: list[Block] | None = None
-    z: list[Block] | None = None
+    x: list[Block] | None = Field(None, description="blocks of cells along x (each its length and cell size); default: cell_size")
+    y: list[Block] | None = Field(None, description="blocks of cells along y; default: cell_size")
+    z: list[Block] | None = Field(None, description="blocks of cells along z (3D); default: cell_size")
 
     @model_validator(mode="after")
     def _one_way(self):
@@ -59,8 +59,8 @@ class GridSpec(_Section):
 class Obstacle(_Section):
     """A solid box [m]: the cells whose centres lie inside are solid."""
 
-    lower: Vec3
-    upper: Vec3
+    lower: Vec3 = Field(..., description="lower corner of the solid box [m]")
+    upper: Vec3 = Field(..., description="upper corner of the solid box [m]")
 
 
 class MultigridSpec(_Section):
@@ -69,10 +69,10 @@ class MultigridSpec(_Section):
     type: Literal["mg-pcg"] = "mg-pcg"
     tolerance: float = Field(default(MultigridPCG, "tolerance"), gt=0, lt=1e-2, description=(
         "largest |div u| dt left in a cell [-]"))
-    max_iterations: int = Field(default(MultigridPCG, "max_iterations"), ge=1)
+    max_iterations: int = Field(default(MultigridPCG, "max_iterations"), ge=1, description="most PCG iterations a step [-]")
     smoothing: int = Field(default(MultigridPCG, "smoothing"), ge=1, description=(
         "Gauss-Seidel sweeps before and after each coarse correction"))
-    coarse_sweeps: int = Field(default(MultigridPCG, "coarse_sweeps"), ge=1)
+    coarse_sweeps: int = Field(default(MultigridPCG, "coarse_sweeps"), ge=1, description="smoothing sweeps on the coarsest level [-]")
 
     def build(self):
         return MultigridPCG(tolerance=self.tolerance, max_iterations=self.max_iterations,
@@ -85,7 +85,7 @@ class HSMACSpec(_Section):
     type: Literal["hsmac"] = "hsmac"
     tolerance: float = Field(default(HSMAC, "tolerance"), gt=0, lt=1e-2, description=(
         "largest |div u| dt left in a cell [-]"))
-    max_iterations: int = Field(default(HSMAC, "max_iterations"), ge=1)
+    max_iterations: int = Field(default(HSMAC, "max_iterations"), ge=1, description="most HSMAC sweeps a step [-]")
     relaxation: float = Field(default(HSMAC, "relaxation"), gt=0, lt=2, description="over-relaxation factor [-]")
 
     def build(self):
@@ -207,8 +207,8 @@ class Gauge(_Section):
     """A water-level gauge: the water height [m] of the column of cells at
     (x, z), written as ``gauge_NAME_m`` in timeseries.csv."""
 
-    name: str = Field(..., pattern=r"^[A-Za-z0-9_\-]+$")
-    x: float
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_\-]+$", description="the gauge's name (letters, digits, _ and -)")
+    x: float = Field(..., description="x of the gauge's column of cells [m]")
     z: float | None = Field(None, description="3D only; default: the middle of the domain in z [m]")
 
 
@@ -218,9 +218,9 @@ class Point(_Section):
     ``point_NAME_u_m_s``, ``point_NAME_v_m_s`` (3D: ``_w_m_s``) and ``point_NAME_p_Pa`` in
     timeseries.csv."""
 
-    name: str = Field(..., pattern=r"^[A-Za-z0-9_\-]+$")
-    x: float
-    y: float
+    name: str = Field(..., pattern=r"^[A-Za-z0-9_\-]+$", description="the point's name (letters, digits, _ and -)")
+    x: float = Field(..., description="x of the point [m]")
+    y: float = Field(..., description="y of the point [m]")
     z: float | None = Field(None, description="3D only; default: the middle of the domain in z [m]")
 
 

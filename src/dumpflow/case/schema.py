@@ -37,8 +37,8 @@ class Domain(_Section):
     """The box that holds the simulation [m]; a particle that leaves it is lost.
     In 2D the z extent is zero (a flat axis)."""
 
-    lower: Vec3
-    upper: Vec3
+    lower: Vec3 = Field(..., description="lower corner (x, y, z) [m]")
+    upper: Vec3 = Field(..., description="upper corner (x, y, z) [m]; in 2D the same z as lower")
 
     @model_validator(mode="after")
     def _order(self):
@@ -82,18 +82,19 @@ class Settle(_Section):
     """Preparation before t = 0: let the inserted particles come to rest with
     the walls named in ``release_walls`` in place, then remove those walls."""
 
-    enabled: bool = False
+    enabled: bool = Field(False, description="let the inserted particles settle (DEM only) before the release")
     max_time: float = Field(3.0, gt=0, description="longest settling time [s]")
     kinetic_energy_ratio: float = Field(1e-6, gt=0, lt=1,
                                         description="at rest when KE < this x the peak KE [-]")
-    release_walls: list[str] = Field(default_factory=lambda: ["gate"])
+    release_walls: list[str] = Field(default_factory=lambda: ["gate"], description=(
+        "names of the walls removed at the release (t = 0), e.g. the gate under the hopper"))
 
 
 class Deposit(_Section):
     """How the deposit is measured (SPEC §4): width where the bed is at least
     ``min_thickness`` thick, height = its greatest thickness, on x bins of ``bin_width``."""
 
-    floor_y: float = 0.0
+    floor_y: float = Field(0.0, description="height of the floor the thickness is measured from [m]")
     max_y: float | None = Field(None, description=(
         "particles above this height are not deposit (in the air or still in the hopper) [m]; default: the "
         "still-water level above the release axis, or the top of the domain without a fluid"))
@@ -124,9 +125,9 @@ class Case(_Section):
 
     name: str = Field("case", pattern=r"^[A-Za-z0-9][A-Za-z0-9_.\-]{0,99}$", description=(
         "the case's name; the default output folder is runs/NAME (letters, digits, '_', '-', '.'; no path)"))
-    description: str = ""
-    dimension: Literal[2, 3] = 3
-    gravity: Vec3 = (0.0, -9.81, 0.0)
+    description: str = Field("", description="one line shown by dumpflow cases")
+    dimension: Literal[2, 3] = Field(3, description="2: motion in the x-y plane (z flat); 3")
+    gravity: Vec3 = Field((0.0, -9.81, 0.0), description="gravitational acceleration [m/s^2]; y is up")
     domain: Domain | None = Field(None, description="required unless a scenario (dam_break) sets it")
     particles: Particles | None = None
     fluid: FluidSpec | None = None

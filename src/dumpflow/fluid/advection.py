@@ -22,7 +22,7 @@ from __future__ import annotations
 from collections import namedtuple
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 
 from .._numba import law_dispatcher, njit
 
@@ -88,7 +88,7 @@ class TVD(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     type: Literal["tvd"] = "tvd"
-    limiter: Literal["van-leer", "minmod", "superbee"] = "van-leer"
+    limiter: Literal["van-leer", "minmod", "superbee"] = Field("van-leer", description="the TVD flux limiter")
 
     def params(self):
         return {"van-leer": VanLeerParams, "minmod": MinmodParams, "superbee": SuperbeeParams}[self.limiter](2)

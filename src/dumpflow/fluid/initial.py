@@ -25,8 +25,8 @@ class WaterBox(_Region):
     """Water filling a box [m]."""
 
     type: Literal["box"] = "box"
-    lower: tuple[float, float, float]
-    upper: tuple[float, float, float]
+    lower: tuple[float, float, float] = Field(..., description="lower corner of the water [m]")
+    upper: tuple[float, float, float] = Field(..., description="upper corner of the water [m]")
 
     def fraction(self, grid):
         frac = np.ones(grid.n)

@@ -68,11 +68,11 @@ class KEpsilon(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
     type: Literal["k-epsilon"] = "k-epsilon"
-    C_mu: float = Field(0.09, gt=0)
-    C_1: float = Field(1.44, gt=0)
-    C_2: float = Field(1.92, gt=0)
-    sigma_k: float = Field(1.0, gt=0)
-    sigma_eps: float = Field(1.3, gt=0)
+    C_mu: float = Field(0.09, gt=0, description="C_mu of nu_t = C_mu k^2 / epsilon (standard k-epsilon) [-]")
+    C_1: float = Field(1.44, gt=0, description="C_1 of the epsilon production term [-]")
+    C_2: float = Field(1.92, gt=0, description="C_2 of the epsilon destruction term [-]")
+    sigma_k: float = Field(1.0, gt=0, description="turbulent Prandtl number of k [-]")
+    sigma_eps: float = Field(1.3, gt=0, description="turbulent Prandtl number of epsilon [-]")
     k_fraction: float = Field(0.03, ge=0, description="initial k as a fraction of 1/2 U_ref^2 [-]")
     length_fraction: float = Field(0.01, gt=0, description="initial length scale / domain x extent [-]")
     reference_speed: float | None = Field(None, gt=0, description=(

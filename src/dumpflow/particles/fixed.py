@@ -17,9 +17,9 @@ class FixedParticleLine(BaseModel):
     ``spacing`` apart (default: one diameter, touching)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
-    name: str = ""
-    start: Vec3
-    end: Vec3
+    name: str = Field("", description="label, e.g. 'door-left'")
+    start: Vec3 = Field(..., description="centre of the first particle [m]")
+    end: Vec3 = Field(..., description="centre of the last particle [m]")
     diameter: float = Field(..., gt=0, description="sphere diameter [m]")
     density: float = Field(..., gt=0, description="sphere density [kg/m^3]")
     spacing: float | None = Field(None, gt=0, description="centre spacing [m]; default the diameter")

@@ -25,8 +25,8 @@ class RandomFill(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
     type: Literal["random"] = "random"
-    lower: Vec3
-    upper: Vec3
+    lower: Vec3 = Field(..., description="lower corner of the box the centres are drawn in [m]")
+    upper: Vec3 = Field(..., description="upper corner of that box [m]")
     seed: int = Field(12345, ge=0, lt=2 ** 63, description="random seed; the same seed gives the same pack")
     max_attempts: int = Field(2000, gt=0, description="candidate draws per sphere before giving up")
 

@@ -46,8 +46,8 @@ class PlaneWall(_Wall):
     particle side; a particle behind it is pushed back out along ``normal``."""
 
     type: Literal["plane"] = "plane"
-    point: Vec3
-    normal: Vec3
+    point: Vec3 = Field(..., description="a point of the plane [m]")
+    normal: Vec3 = Field(..., description="normal pointing to the particles' side (any length) [-]")
 
     @field_validator("normal")
     @classmethod
@@ -65,8 +65,8 @@ class SegmentWall(_Wall):
     """A straight segment from ``a`` to ``b`` (for 2D cases, in the x-y plane)."""
 
     type: Literal["segment"] = "segment"
-    a: Vec3
-    b: Vec3
+    a: Vec3 = Field(..., description="one end [m]")
+    b: Vec3 = Field(..., description="the other end [m]")
 
     @model_validator(mode="after")
     def _length(self):
@@ -82,7 +82,8 @@ class PolygonWall(_Wall):
     """A convex planar polygon given by 3 to 8 vertices in order."""
 
     type: Literal["polygon"] = "polygon"
-    vertices: list[Vec3] = Field(..., min_length=3, max_length=MAX_VERTICES)
+    vertices: list[Vec3] = Field(..., min_length=3, max_length=MAX_VERTICES, description=(
+        "corners of the convex planar polygon, in order [m]"))
 
     @model_validator(mode="after")
     def _planar(self):
@@ -111,9 +112,10 @@ class BoxWalls(_Wall):
     flat axis (zero extent, 2D) is always left out."""
 
     type: Literal["box"] = "box"
-    lower: Vec3
-    upper: Vec3
-    open: list[Literal["-x", "+x", "-y", "+y", "-z", "+z"]] = Field(default_factory=lambda: ["+y"])
+    lower: Vec3 = Field(..., description="lower corner of the box [m]")
+    upper: Vec3 = Field(..., description="upper corner of the box [m]")
+    open: list[Literal["-x", "+x", "-y", "+y", "-z", "+z"]] = Field(default_factory=lambda: ["+y"], description=(
+        "faces left out (no wall there), e.g. [\"+y\"] for an open top"))
 
     @model_validator(mode="after")
     def _order(self):
