@@ -32,10 +32,10 @@ def test_markers_step_in_the_background_on_the_velocity_of_their_step():
 
 def test_figure_jobs_run_in_a_second_process_and_report_its_errors():
     jobs = FigureJobs()
-    jobs.submit(os.getpid)
+    jobs.submit(os.getpid, start_worker=True)
     (pid,) = jobs.wait()
     assert pid != os.getpid()
-    jobs.submit(int, "not a number")
+    jobs.submit(int, "not a number")                 # the worker runs: later jobs go there too
     with pytest.raises(ValueError):
         jobs.wait()
     here = FigureJobs(background=False)

@@ -223,6 +223,11 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
         assert pvd.count("<DataSet") == 3 and 'timestep="0.04"' in pvd
     head = (pv / "fields_00001.vtr").read_bytes()[:2000].decode("latin-1")
     assert 'WholeExtent="0 90 0 30 0 1"' in head and 'Name="water_fraction"' in head and 'Name="velocity"' in head
+    from dumpflow.output.vtk import read_vtk
+    fields, beads = read_vtk(pv / "fields_00001.vtr"), read_vtk(pv / "particles_00001.vtu")
+    # 2D: the grid one cell (0.01 m) thick, centred on the beads' plane
+    assert fields["z"] == pytest.approx([-0.005, 0.005]) and np.all(beads["points"][:, 2] == 0.0)
+    assert fields["water_fraction"].shape == (2700,) and beads["velocity"].shape == (700, 3)
     head = (pv / "particles_00001.vtu").read_bytes()[:3000].decode("latin-1")
     assert 'NumberOfPoints="700"' in head and 'Name="contact_force"' in head
     assert 'Name="id" NumberOfComponents="1" type="Int64"' in head                # integers as integers

@@ -38,8 +38,12 @@ class ParaViewSeries:
             vel = f.cell_velocity()
             cell = {"water_fraction": s.F[sl], "void_fraction": s.void_fraction[sl], "pressure": f.problem.p,
                     "velocity": vel, "k": s.k[sl], "epsilon": s.eps[sl]}
+            x, y, z = gr.faces
+            if gr.flat_z:            # 2D: one cell thick, centred on the particles' plane (not 1 m from it)
+                h = min(float(np.diff(x).min()), float(np.diff(y).min()))
+                z = np.array([z[0] - 0.5 * h, z[0] + 0.5 * h])
             name = self.folder / f"fields_{i:05d}.vtr"
-            write_vtr(name, *gr.faces, cell)
+            write_vtr(name, x, y, z, cell)
             self.frames["fields"].append((t, name.name))
             if sim.markers is not None:
                 m = sim.markers.pos

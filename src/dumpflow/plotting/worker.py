@@ -31,9 +31,10 @@ def _warm() -> None:
     figures._pyplot()
 
 
-def _executor() -> ProcessPoolExecutor | None:
+def _executor(start: bool) -> ProcessPoolExecutor | None:
+    """The worker; started only when ``start`` (and this process may have children)."""
     global _pool
-    if _pool is None and not mp.current_process().daemon:
+    if _pool is None and start and not mp.current_process().daemon:
         try:
             _pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn"),
                                         initializer=_ignore_sigint)
@@ -45,14 +46,19 @@ def _executor() -> ProcessPoolExecutor | None:
 
 class FigureJobs:
     """Figure jobs of one run: ``submit`` starts one (in the worker, or here), ``wait`` returns
-    every file drawn and raises the first job's error."""
+    every file drawn and raises the first job's error.
+
+    The worker is started only for a job submitted with ``start_worker`` (the run's writer asks
+    for it once the run has taken a few seconds: starting a Python with matplotlib costs ~1.5 s
+    of CPU, which a short run, such as most of the test suite's, does not win back); later jobs
+    go to a worker that is running, or are drawn here."""
 
     def __init__(self, background: bool = True):
         self.background = background
         self.jobs: list[Future] = []
 
-    def submit(self, fn, *args) -> None:
-        pool = _executor() if self.background else None
+    def submit(self, fn, *args, start_worker: bool = False) -> None:
+        pool = _executor(start_worker) if self.background else None
         if pool is not None:
             try:
                 self.jobs.append(pool.submit(fn, *args))

@@ -181,6 +181,11 @@ class CheckpointWriter(Writer):
         sim.write_checkpoint()
 
 
+WORKER_AFTER_S = 1.0
+"""Run time [s] after which the snapshot figures are drawn in a second process: starting it
+costs ~1.5 s of CPU (a Python with matplotlib), which a shorter run does not win back."""
+
+
 class FiguresWriter(Writer):
     """The paper's figures and the animation (``figures/``): each snapshot's figures as soon as
     it is taken, the run's (gauges, deposit, animation) at the end, all drawn in a second
@@ -202,7 +207,9 @@ class FiguresWriter(Writer):
             return
         snap = snaps.records()[-1]
         self._drawn.add(snap["t"])
-        self.jobs.submit(snapshot_figures, sim.out / "figures", self.case, snap)
+        # a second process pays once the run has taken a few seconds (WORKER_AFTER_S)
+        self.jobs.submit(snapshot_figures, sim.out / "figures", self.case, snap,
+                         start_worker=sim.step_wall_time > WORKER_AFTER_S)
 
     def finish(self, sim):
         if sim.status not in ("completed", "interrupted", "diverged"):
