@@ -68,6 +68,8 @@ def main():
     ap.add_argument("--no-peer", action="store_true", help="skip LIGGGHTS and interFoam")
     ap.add_argument("--no-load", action="store_true", help="skip the runs beside a busy process")
     ap.add_argument("--suite", action="store_true", help="also time the test suite, quiet and loaded")
+    ap.add_argument("--only", nargs="+", choices=["hopper", "hopper-3d", "settle", "dam-break"],
+                    default=["hopper", "hopper-3d", "settle", "dam-break"], help="which rows to measure")
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="dumpflow-bench-all-"))
     print(f"# {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores; uptime: "
@@ -75,9 +77,24 @@ def main():
     rows = []
     # warm the Numba cache (the first run after an install compiles, about a minute)
     command(["run", "hopper", "--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05"])
-    command(["run", "hopper-3d", "--out", str(work / "warm3"), "--set", "time.end=0.01",
-             "--set", "settle.max_time=0.01", "--set", "output.paraview_interval=0"])
 
+    if "hopper" in args.only:
+        hopper_rows(rows, work, args)
+    if "hopper-3d" in args.only:
+        hopper_3d_rows(rows, work, args)
+    if "settle" in args.only:
+        settle_rows(rows, work, args)
+    if "dam-break" in args.only:
+        dam_break_rows(rows, work, args)
+    if args.suite:
+        suite_rows(rows)
+    print("| case | what | dumpflow | peer | ratio | target | |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+
+
+def hopper_rows(rows, work, args):
     wall, s = command(["run", "hopper", "--out", str(work / "hopper")])
     quiet = wall
     row(rows, "hopper 2D, 1 s", "run time (markers, figures on)", f"{s['wall_time_s']:.1f} s", "", "",
@@ -89,6 +106,11 @@ def main():
         row(rows, "hopper 2D, 1 s", "whole command beside one busy process", f"{wall_l:.1f} s", "",
             f"{wall_l / quiet:.2f}x slower", "<= 2.2x", wall_l / quiet <= 2.2)
 
+
+
+def hopper_3d_rows(rows, work, args):
+    command(["run", "hopper-3d", "--out", str(work / "warm3"), "--set", "time.end=0.01",
+             "--set", "settle.max_time=0.01", "--set", "output.paraview_interval=0"])
     end3 = 0.2 if args.quick else 1.0
     _, s3 = command(["run", "hopper-3d", "--out", str(work / "hopper-3d"), "--set", f"time.end={end3}",
                      "--set", "output.paraview_interval=0"])
@@ -96,6 +118,9 @@ def main():
     row(rows, f"hopper-3d ({end3:g} s)", "run time per simulated s" + (" (scaled)" if end3 != 1.0 else ""),
         f"{per_s:.0f} s", "", "", "<= 30 s", per_s <= 30.0)
 
+
+
+def settle_rows(rows, work, args):
     import bench_settle as bs
     end = 0.2 if args.quick else 1.0
     for case, target in (("settle-box", 1.5), ("settle-slab", 2.0)):
@@ -112,6 +137,9 @@ def main():
             f"{ours['h99']:.4f}, {ours['phi']:.3f}", f"{peer['h99']:.4f}, {peer['phi']:.3f}",
             f"dh {1e3 * (ours['h99'] - peer['h99']):+.1f} mm", "the same bed", abs(ours['h99'] - peer['h99']) < 2e-3)
 
+
+
+def dam_break_rows(rows, work, args):
     import bench_dambreak as bd
     ours = bd.run_dumpflow(work / "dam-break-obstacle")
     if args.no_peer:
@@ -123,22 +151,19 @@ def main():
         row(rows, "dam-break-obstacle", "whole command vs interFoam's process", f"{ours['wall_s']:.2f} s",
             f"interFoam {peer['wall_s']:.2f} s", f"{ratio:.2f}", ">= 4x", ratio >= 4.0)
 
-    if args.suite:
-        repo = HERE.parent
-        for label, ctx in (("quiet", None), ("beside one busy process", Busy)):
-            t0 = time.perf_counter()
-            if ctx is None:
-                subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
-            else:
-                with ctx():
-                    subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
-            t = time.perf_counter() - t0
-            row(rows, "test suite", label, f"{t / 60:.1f} min", "", "", "<= 3 min", t <= 180)
 
-    print("| case | what | dumpflow | peer | ratio | target | |")
-    print("|---|---|---|---|---|---|---|")
-    for r in rows:
-        print("| " + " | ".join(r) + " |")
+
+def suite_rows(rows):
+    repo = HERE.parent
+    for label, ctx in (("quiet", None), ("beside one busy process", Busy)):
+        t0 = time.perf_counter()
+        if ctx is None:
+            subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
+        else:
+            with ctx():
+                subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
+        t = time.perf_counter() - t0
+        row(rows, "test suite", label, f"{t / 60:.1f} min", "", "", "<= 3 min", t <= 180)
 
 
 if __name__ == "__main__":
