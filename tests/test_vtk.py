@@ -1,5 +1,6 @@
-"""The ParaView files (output.vtk): what is written reads back, in VTK's order."""
+"""The ParaView files (output.vtk): what is written reads back, in VTK's order; the view opens them."""
 import numpy as np
+import pytest
 
 from dumpflow.output.vtk import read_vtk, write_points_vtu, write_vtr
 
@@ -44,3 +45,27 @@ def test_a_wrong_shape_is_refused(tmp_path):
     with pytest.raises(ValueError, match="shape"):
         write_vtr(tmp_path / "f.vtr", np.arange(3.0), np.arange(3.0), np.arange(2.0), {"a": np.zeros((3, 3, 1))})
     assert not (tmp_path / "f.vtr").exists()
+
+
+def test_the_paraview_view_is_a_state_that_opens_the_series_of_the_run(tmp_path):
+    import ast
+    import os
+    import shutil
+    import subprocess
+    from .test_cli import run_cli
+    out = tmp_path / "db"
+    code, _, err = run_cli(["run", "dam-break-obstacle", "--out", str(out), "--no-progress", "--set", "time.end=0.04",
+                            "--set", "time.output_interval=0.01", "--set", "output.paraview_interval=0.02"])
+    assert code == 0, err
+    text = (out / "paraview" / "view.py").read_text()
+    ast.parse(text)                                                   # a Python state ParaView can load
+    assert "SERIES, DIMENSION = ['fields'], 2" in text and "LOWER, UPPER = [0.0, 0.0, 0.0], [0.584, 0.584, 0.0]" in text
+    if not (shutil.which("pvbatch") and shutil.which("xvfb-run")):
+        pytest.skip("ParaView's pvbatch (Debian paraview) and xvfb-run are not installed: the state was not opened")
+    moved = tmp_path / "moved"                                        # the folder moved: found beside view.py
+    shutil.copytree(out / "paraview", moved)
+    shutil.rmtree(out / "paraview")
+    png = tmp_path / "view.png"
+    r = subprocess.run(["xvfb-run", "-a", "pvbatch", str(moved / "view.py")], capture_output=True, text=True,
+                       timeout=180, env=dict(os.environ, DUMPFLOW_VIEW_PNG=str(png)))
+    assert r.returncode == 0 and png.stat().st_size > 5000, r.stderr[-2000:]

@@ -151,9 +151,16 @@ class ParaViewWriter(Writer):
 
     def start(self, sim):
         self._series(sim).write(sim)
+        self._view(sim)
 
     def write(self, sim):
         self._series(sim).write(sim)
+        if not (sim.out / "paraview" / "view.py").exists():      # a resume of an older run
+            self._view(sim)
+
+    def _view(self, sim):
+        dom = sim.info.case["domain"]
+        self.series.write_view(sim.info.dimension, dom["lower"], dom["upper"])
 
     def records(self):
         return self.series.frames if self.series is not None else self._restored
