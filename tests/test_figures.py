@@ -78,7 +78,8 @@ def test_gauges_say_where_they_are_and_the_deposit_marks_width_and_height(run):
     fig = fg.deposit_figure(case, particles)
     words = " ".join(t.get_text() for t in fig.axes[0].texts)
     assert "width" in words and "height" in words
-    assert any("threshold" in t.get_text() for t in fig.axes[0].get_legend().get_texts())
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("threshold" in t for t in legend) and any("measured width 0.32 m" in t for t in legend)
 
 
 def test_sloshing_reports_its_period_against_linear_theory_and_draws_it(tmp_path):

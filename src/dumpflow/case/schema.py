@@ -100,6 +100,8 @@ class Deposit(_Section):
         "still-water level above the release axis, or the top of the domain without a fluid"))
     bin_width: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
     min_thickness: float | None = Field(None, gt=0, description="default: one particle diameter [m]")
+    reference_width: float | None = Field(None, gt=0, description=(
+        "a measured deposit width to draw beside the run's (deposit.png), e.g. the study's 0.32 m [m]"))
 
 
 class Output(_Section):

@@ -368,7 +368,12 @@ def deposit_figure(case, particles):
         k = int(np.argmax(h))
         ax.annotate(f"height {m['height_m']:.3f} m", (x[k], h[k]), (x[k] + 0.05 * (hi[0] - lo[0]), h[k]),
                     fontsize=8, arrowprops=dict(arrowstyle="->", lw=0.6))
-    ax.set(xlabel="x [m]", ylabel="bed thickness [m]", ylim=(-0.25 * max(h.max(), thick), 1.15 * max(h.max(), thick)),
+    ref = case.deposit.reference_width
+    if ref:
+        c = m["centroid_x_m"]
+        ax.plot([c - 0.5 * ref, c + 0.5 * ref], [-0.22 * h.max()] * 2, color="C3", lw=2.0,
+                label=f"measured width {ref:g} m (case: deposit.reference_width), about the centroid")
+    ax.set(xlabel="x [m]", ylabel="bed thickness [m]", ylim=(-0.3 * max(h.max(), thick), 1.15 * max(h.max(), thick)),
            title=f"{case.name}: deposit at the end (central 90 % within {m['span90_m']:.3f} m)")
     ax.legend(fontsize=8, loc="upper left")
     return fig
