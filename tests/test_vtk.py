@@ -66,6 +66,11 @@ def test_the_paraview_view_is_a_state_that_opens_the_series_of_the_run(tmp_path)
     shutil.copytree(out / "paraview", moved)
     shutil.rmtree(out / "paraview")
     png = tmp_path / "view.png"
-    r = subprocess.run(["xvfb-run", "-a", "pvbatch", str(moved / "view.py")], capture_output=True, text=True,
-                       timeout=180, env=dict(os.environ, DUMPFLOW_VIEW_PNG=str(png)))
+    for _ in range(3):                       # a virtual X server started on a busy machine may not answer
+        r = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24", "pvbatch", str(moved / "view.py")],
+                           capture_output=True, text=True, timeout=180, env=dict(os.environ, DUMPFLOW_VIEW_PNG=str(png)))
+        if "bad X server connection" not in r.stderr:
+            break
+    else:
+        pytest.skip("the virtual X server (xvfb-run) did not answer three times: the state was not rendered")
     assert r.returncode == 0 and png.stat().st_size > 5000, r.stderr[-2000:]
