@@ -1,8 +1,10 @@
 """Contact statistics from the neighbour lists: number of contacts and the
-largest overlap relative to the pair's mean diameter."""
+largest overlap relative to the pair's mean diameter; the contact network for the figures."""
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from .._numba import njit
 from ..particles.walls import wall_direction
@@ -37,3 +39,19 @@ def contact_stats(p, nl, walls):
                     wall_count += 1
                     worst = max(worst, (p.radius[i] - dist) / (2.0 * p.radius[i]))
     return count, worst, wall_count
+
+
+def contact_network(dem) -> tuple:
+    """The contacts of the last DEM step, each once: (pairs (k, 2) of particle indices, the normal
+    force [N] of each), from the force buffer of the neighbour lists (``particles.forces``)."""
+    nl, p = dem.neighbors, dem.particles
+    owner = np.repeat(np.arange(len(nl.offsets) - 1), np.diff(nl.offsets))
+    j = nl.index
+    once = (nl.mirror < 0) | (j > owner)                 # a mobile pair by its lower index
+    f = nl.pair[:, :3]
+    touching = once & np.any(f != 0.0, axis=1)
+    i, j, f = owner[touching], j[touching], f[touching]
+    d = p.pos[j] - p.pos[i]
+    n = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
+    fn = -(f * n).sum(axis=1)                            # the force on i pushes it away from j
+    return np.stack([i, j], axis=1).astype(np.int32), np.maximum(fn, 0.0)

@@ -195,16 +195,17 @@ costs ~1.5 s of CPU (a Python with matplotlib), which a shorter run does not win
 
 class FiguresWriter(Writer):
     """The paper's figures and the animation (``figures/``): each snapshot's figures as soon as
-    it is taken, the run's (gauges, deposit, animation) at the end, all drawn in a second
-    process while the run goes on (``plotting.worker``); ``close`` waits for them."""
+    it is taken, the run's (gauges, deposit, animation) at the end; in a second process while
+    the run goes on once it has taken ``WORKER_AFTER_S`` (``plotting.worker``), else here;
+    ``close`` waits for them."""
 
     name = "figures"
 
-    def __init__(self, case, times=(), jobs=None):
+    def __init__(self, case, times=()):
         from ..plotting.worker import FigureJobs
         self.case = case                    # the figures draw the case's geometry and times
         self.times = tuple(times)           # the snapshot times
-        self.jobs = jobs if jobs is not None else FigureJobs()
+        self.jobs = FigureJobs()
         self._drawn: set = set()            # snapshots drawn by this process (not on resume)
 
     def write(self, sim):
@@ -240,10 +241,10 @@ class DumpWriter(Writer):
 
     name = "dump"
 
-    def __init__(self, probe, figures: bool, jobs=None):
+    def __init__(self, probe, figures: bool):
         from ..plotting.worker import FigureJobs
         self.probe, self.figures = probe, bool(figures)
-        self.jobs = jobs if jobs is not None else FigureJobs()
+        self.jobs = FigureJobs()
 
     def finish(self, sim):
         found = self.probe.mound_now(sim.model)
@@ -292,28 +293,13 @@ def take_snapshot(sim) -> dict:
         snap["radius"] = p.radius.copy()
         snap["mobile"] = p.mobile.copy()
         snap["contact_force"] = np.sqrt((p.contact_force ** 2).sum(axis=1))
+        from ..diagnostics.contacts import contact_network
         snap["contact_pairs"], snap["contact_normal_force"] = contact_network(dem)
         snap["particle_velocity"] = p.vel[:, :2].copy()
         if f is not None:
             # the water velocity at each bead the coupled step used (0 outside the water)
             snap["water_velocity_at_particles"] = p.drag_vel[:, :2].copy()
     return snap
-
-
-def contact_network(dem) -> tuple:
-    """The contacts of the last DEM step, each once: (pairs (k, 2) of particle indices, the normal
-    force [N] of each), from the force buffer of the neighbour lists (``particles.forces``)."""
-    nl, p = dem.neighbors, dem.particles
-    owner = np.repeat(np.arange(len(nl.offsets) - 1), np.diff(nl.offsets))
-    j = nl.index
-    once = (nl.mirror < 0) | (j > owner)                 # a mobile pair by its lower index
-    f = nl.pair[:, :3]
-    touching = once & np.any(f != 0.0, axis=1)
-    i, j, f = owner[touching], j[touching], f[touching]
-    d = p.pos[j] - p.pos[i]
-    n = d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
-    fn = -(f * n).sum(axis=1)                            # the force on i pushes it away from j
-    return np.stack([i, j], axis=1).astype(np.int32), np.maximum(fn, 0.0)
 
 
 def take_frame(sim) -> dict:
