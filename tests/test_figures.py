@@ -42,6 +42,11 @@ def test_vectors_have_a_reference_arrow_and_say_what_they_show(run):
     ax = fig.axes[0]
     keys = [a for a in ax.get_children() if isinstance(a, QuiverKey)]
     assert len(keys) == 1 and keys[0].text.get_text() == "0.5 m/s"
+    # arrows in metres on the axes, sqrt(g h) of the water three arrow spacings long
+    (q,) = [a for a in ax.get_children() if type(a).__name__ == "Quiver"]
+    depth = float((snap["water_fraction"] * np.diff(snap["y_faces"])[None, :]).sum(axis=1).max())
+    spacing = max(1, (len(snap["x_faces"]) - 1) // 45) * float(np.diff(snap["x_faces"]).mean())
+    assert q.scale_units == "xy" and q.scale == pytest.approx(np.sqrt(9.81 * depth) / (3 * spacing))
     assert "with the beads" in ax.get_title(loc="left")
     water = {k: v for k, v in snap.items() if k not in ("particles", "radius", "mobile", "contact_force",
                                                           "contact_pairs", "contact_normal_force")}

@@ -248,8 +248,15 @@ def vectors_figure(case, snap, reference=0.5):
     wet = snap["water_fraction"] > 0.5
     step = max(1, len(xc) // 45)
     sl = (slice(None, None, step), slice(None, None, step))
+    # one fixed length scale per case: the shallow-water wave speed sqrt(g h) of the deepest
+    # column is three arrow spacings long, so that the surge along the bed (~0.9 m/s in the
+    # hopper) does not draw arrows across each other, and figures at different times compare
+    dy = np.diff(snap["y_faces"])
+    depth = float((snap["water_fraction"] * dy[None, :]).sum(axis=1).max())
+    spacing = step * float(np.diff(snap["x_faces"]).mean())
+    u_ref = max(np.sqrt(abs(case.gravity[1]) * depth), 1e-6)
     q = ax.quiver(X[sl][wet[sl]], Y[sl][wet[sl]], v[..., 0][sl][wet[sl]], v[..., 1][sl][wet[sl]],
-                  scale=8, scale_units="width", width=0.0015, color="k")
+                  angles="xy", scale_units="xy", scale=u_ref / (3.0 * spacing), width=0.0015, color="k")
     ax.quiverkey(q, 0.88, 1.04, reference, f"{reference:g} m/s", labelpos="E", coordinates="axes",
                  fontproperties={"size": 8})
     beads = "particles" in snap
