@@ -85,6 +85,10 @@ def test_gauges_say_where_they_are_and_the_deposit_marks_width_and_height(run):
     assert "width" in words and "height" in words
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert any("threshold" in t for t in legend) and any("measured width 0.32 m" in t for t in legend)
+    # drawn as the summary counts: at 0.04 s no bead is below the still water, so no deposit yet
+    from dumpflow.plotting.redraw import _deposit_top
+    assert _deposit_top(out) == float("-inf")
+    assert "no deposit yet" in fg.deposit_figure(case, particles, 0.17).axes[0].get_title()
 
 
 def test_sloshing_reports_its_period_against_linear_theory_and_draws_it(tmp_path):

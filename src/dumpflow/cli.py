@@ -6,8 +6,8 @@ that diverges exits 3, an interrupted run 130 (outputs written up to then).
 from __future__ import annotations
 
 import argparse
-import json
 import contextlib
+import json
 import sys
 from pathlib import Path
 
@@ -402,8 +402,8 @@ def _print_results(s: dict) -> None:
 
 def _print_outputs(out: Path) -> None:
     """Every output the run wrote."""
-    names = ["report.html", "summary.json", "timeseries.csv", "history.h5", "case.toml", "run.log", "particles_final.csv", "checkpoint.npz",
-             "snapshots.npz", "frames.npz"]
+    names = ["report.html", "summary.json", "timeseries.csv", "history.h5", "case.toml", "run.log",
+             "particles_final.csv", "checkpoint.npz", "snapshots.npz", "frames.npz"]
     have = [n for n in names if (out / n).exists()]
     for folder in ("figures", "paraview"):
         if (out / folder).is_dir():

@@ -21,7 +21,7 @@ from ..coupling.interpolation import face_and_centre_weights
 
 
 @njit
-def _linear(u, i0, i1, wi, j0, j1, wj, k0, k1, wk, gx, gy, gz, flat):
+def trilinear(u, i0, i1, wi, j0, j1, wj, k0, k1, wk, gx, gy, gz, flat):
     """u interpolated linearly between the nodes (i, j, k) with the weights of node 1
     (padded by the ghost widths gx, gy, gz)."""
     if flat:
@@ -47,9 +47,9 @@ def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
         fwk = cwk = 0.0
     else:
         fk0, fk1, fwk, ck0, ck1, cwk = face_and_centre_weights(fz, cz, z)
-    a0 = _linear(u0, fi0, fi1, fwi, cj0, cj1, cwj, ck0, ck1, cwk, gx, gy, gz, flat)
-    a1 = _linear(u1, ci0, ci1, cwi, fj0, fj1, fwj, ck0, ck1, cwk, gx, gy, gz, flat)
-    a2 = 0.0 if flat else _linear(u2, ci0, ci1, cwi, cj0, cj1, cwj, fk0, fk1, fwk, gx, gy, gz, flat)
+    a0 = trilinear(u0, fi0, fi1, fwi, cj0, cj1, cwj, ck0, ck1, cwk, gx, gy, gz, flat)
+    a1 = trilinear(u1, ci0, ci1, cwi, fj0, fj1, fwj, ck0, ck1, cwk, gx, gy, gz, flat)
+    a2 = 0.0 if flat else trilinear(u2, ci0, ci1, cwi, cj0, cj1, cwj, fk0, fk1, fwk, gx, gy, gz, flat)
     return a0, a1, a2
 
 

@@ -89,8 +89,8 @@ class DepositProbe(Probe):
         dep = pos[:, 1] <= self.top
         if not dep.any():                    # nothing has reached the bed yet
             return {"deposit": {"n_particles": 0}}
-        return {"deposit": deposit_metrics(pos[dep, 0], pos[dep, 1], r[dep], self.floor_y, self.bin_width,
-                                           self.min_thickness, self.x_range)}
+        return {"deposit": {**deposit_metrics(pos[dep, 0], pos[dep, 1], r[dep], self.floor_y, self.bin_width,
+                                              self.min_thickness, self.x_range), "max_y_m": self.top}}
 
 
 class ParticleProbe(Probe):
@@ -236,19 +236,14 @@ class PointProbe(Probe):
 
     def sample(self, model):
         from ..coupling.interpolation import cic_grid, point_weights
-        from .markers import velocity_at
+        from .markers import trilinear, velocity_at
         f = model.fluid
         c = cic_grid(f.grid)
         x, y, z = self.at
         u = velocity_at(x, y, z, *f.state.vel, c.cx, c.cy, c.cz, c.fx, c.fy, c.fz, c.g, c.flat)
-        i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(c.cx, c.cy, c.cz, x, y, z, c.flat)
-        p = f.problem.p
-        pv = 0.0
-        for a, wa in ((i0, 1.0 - wx), (i1, wx)):
-            for b, wb in ((j0, 1.0 - wy), (j1, wy)):
-                for k, wk in ((k0, 1.0 - wz), (k1, wz)):
-                    pv += wa * wb * wk * float(p[a, b, k])
-        return [float(v) for v in u[:len(self.comps)]] + [pv]
+        # the pressure lives at the cell centres, without ghosts
+        pv = trilinear(f.problem.p, *point_weights(c.cx, c.cy, c.cz, x, y, z, c.flat), 0, 0, 0, c.flat)
+        return [float(v) for v in u[:len(self.comps)]] + [float(pv)]
 
     def summarise(self, t, values, model, table):
         speed = np.sqrt((values[:, :-1] ** 2).sum(axis=1))

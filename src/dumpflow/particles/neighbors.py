@@ -22,7 +22,7 @@ The walls near a particle are listed the same way (``wall_offsets``,
 ``wall_index``: every wall whose closest point lies within radius + skin, in
 wall order, enabled or not): the walls do not move, so the skin argument holds
 for them too.  Testing every wall against every particle each step was half
-of the contact kernel in the 2D hopper (6 walls, 700 beads: 175 -> 90 us).
+of the contact kernel in the 2D hopper (6 walls, 700 beads: 175 -> 75 us).
 """
 from __future__ import annotations
 

@@ -36,28 +36,36 @@ def _water_colours():
     from matplotlib import colormaps
     from matplotlib.colors import ListedColormap
     return ListedColormap(colormaps["Blues"](np.linspace(0.0, 1.0 / 1.4, 256)), name="water")
+
+
 FORCE_MAX_WEIGHTS = 20.0                             # the contact-force scale: 0 .. 20 bead weights
 
 
-def _water(ax, snap, colorbar=False):
+def _water(ax, snap, colorbar=False, **kw):
     """The water fraction F on the grid; with ``colorbar``, its scale beside the axes."""
     if "water_fraction" not in snap:
         return None
     X, Y = np.meshgrid(snap["x_faces"], snap["y_faces"], indexing="ij")
-    mesh = ax.pcolormesh(X, Y, snap["water_fraction"], shading="flat", cmap=_water_colours(), vmin=0.0, vmax=1.0)
+    mesh = ax.pcolormesh(X, Y, snap["water_fraction"], shading="flat", cmap=_water_colours(), vmin=0.0, vmax=1.0,
+                         **kw)
     if colorbar:
         cb = ax.figure.colorbar(mesh, ax=ax, fraction=0.03, pad=0.01, ticks=[0, 0.5, 1])
         cb.set_label("water fraction F [-]")
     return mesh
 
 
-def _beads(ax, snap, color="sienna", size=4, label=True):
+def _beads(ax, snap, color="sienna", size=4, label=True, **kw):
+    """The mobile beads and the fixed ones (black): their two scatter artists (the second None
+    without fixed beads), or None without particles."""
     if "particles" not in snap:
-        return
+        return None
     p, mob = snap["particles"], snap["mobile"]
-    ax.scatter(p[mob, 0], p[mob, 1], s=size, c=color, lw=0, label="beads" if label else None)
+    beads = ax.scatter(p[mob, 0], p[mob, 1], s=size, c=color, lw=0, label="beads" if label else None, **kw)
+    fixed = None
     if (~mob).any():
-        ax.scatter(p[~mob, 0], p[~mob, 1], s=size, c="k", lw=0, label="fixed beads (door leaves)" if label else None)
+        fixed = ax.scatter(p[~mob, 0], p[~mob, 1], s=size, c="k", lw=0,
+                           label="fixed beads (door leaves)" if label else None, **kw)
+    return beads, fixed
 
 
 def _walls(ax, case):
@@ -108,30 +116,23 @@ def write_animation(path: Path, case, frames) -> Path:
     ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
     ax.set_aspect("equal")
     first = frames[0]
-    moving = []
-    if "water_fraction" in first:
-        X, Y = np.meshgrid(first["x_faces"], first["y_faces"], indexing="ij")
-        water = ax.pcolormesh(X, Y, first["water_fraction"], cmap=_water_colours(), vmin=0.0, vmax=1.0,
-                              shading="flat", animated=True)
-        moving.append(water)
-    if "particles" in first:
-        beads = ax.scatter([], [], s=3, c="sienna", lw=0, animated=True)
-        fixed = ax.scatter([], [], s=3, c="k", lw=0, animated=True)
-        moving += [beads, fixed]
+    water = _water(ax, first, animated=True)
+    beads, fixed = _beads(ax, first, size=3, label=False, animated=True) or (None, None)
     title = ax.set_title(" ", animated=True)
-    moving.append(title)
+    moving = [a for a in (water, beads, fixed, title) if a is not None]
     fig.tight_layout()
     fig.canvas.draw()
     background = fig.canvas.copy_from_bbox(fig.bbox)
     images = []
     for fr in frames:
         fig.canvas.restore_region(background)
-        if "water_fraction" in fr:
+        if water is not None:
             water.set_array(fr["water_fraction"])
-        if "particles" in fr:
+        if beads is not None:
             p, mob = fr["particles"], fr["mobile"]
             beads.set_offsets(p[mob, :2])
-            fixed.set_offsets(p[~mob, :2])
+            if fixed is not None:
+                fixed.set_offsets(p[~mob, :2])
         title.set_text(f"{case.name}, t = {fr['t']:.2f} s")
         for art in moving:
             ax.draw_artist(art)
@@ -190,12 +191,12 @@ def _pyplot():
     return plt
 
 
-def write_figures(folder, case, header, rows, snapshots, particles, frames=()) -> list[Path]:
+def write_figures(folder, case, header, rows, snapshots, particles, frames=(), deposit_top=None) -> list[Path]:
     """Every figure of a run: those of each snapshot, then those of the whole run."""
     written = []
     for snap in snapshots:
         written += snapshot_figures(folder, case, snap)
-    return written + run_figures(folder, case, header, rows, particles, frames)
+    return written + run_figures(folder, case, header, rows, particles, frames, deposit_top)
 
 
 def snapshot_figures(folder, case, snap) -> list[Path]:
@@ -297,8 +298,9 @@ def contact_figure(case, snap):
     return fig
 
 
-def run_figures(folder, case, header, rows, particles, frames=()) -> list[Path]:
-    """The figures of the whole run: gauges, the deposit profile, the animation."""
+def run_figures(folder, case, header, rows, particles, frames=(), deposit_top=None) -> list[Path]:
+    """The figures of the whole run: gauges, the deposit profile (of the particles below
+    ``deposit_top`` [m], the deposit probe's bound), the animation."""
     plt = _pyplot()
     folder = Path(folder)
     written = []
@@ -311,7 +313,7 @@ def run_figures(folder, case, header, rows, particles, frames=()) -> list[Path]:
         plt.close(fig)
         written.append(folder / "gauges.png")
     if particles is not None and "deposit" in case.metrics and case.deposit is not None:
-        fig = deposit_figure(case, particles)
+        fig = deposit_figure(case, particles, deposit_top)
         if fig is not None:
             _save(fig, folder / "deposit.png")
             plt.close(fig)
@@ -350,20 +352,29 @@ def gauges_figure(case, header, rows):
     return fig
 
 
-def deposit_figure(case, particles):
-    """The deposit's thickness profile at the end with its threshold, width and height marked."""
+def deposit_figure(case, particles, top=None):
+    """The deposit's thickness profile at the end with its threshold, width and height marked,
+    of the particles at or below ``top`` [m] (the deposit probe's bound: the still water), as the
+    summary counts them; a figure that says so when none has reached the bed."""
     from ..diagnostics.deposit import deposit_metrics, deposit_profile
     plt = _pyplot()
     lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
     live = particles["mobile"] & ~particles["lost"]
     if not live.any():
         return None
+    if top is not None:
+        live &= particles["pos"][:, 1] <= top
+        if not live.any():
+            fig, ax = plt.subplots(figsize=(7, 3.2))
+            ax.set(xlabel="x [m]", ylabel="bed thickness [m]", xlim=(lo[0], hi[0]),
+                   title=f"{case.name}: no deposit yet (no bead below y = {top:.3g} m at the end)")
+            return fig
     d = 2.0 * float(particles["radius"][live].max())
     bin_w, thick = case.deposit.bin_width or d, case.deposit.min_thickness or d
     pos, r = particles["pos"][live], particles["radius"][live]
     x, h = deposit_profile(pos[:, 0], pos[:, 1], r, case.deposit.floor_y, bin_w, (lo[0], hi[0]))
     m = deposit_metrics(pos[:, 0], pos[:, 1], r, case.deposit.floor_y, bin_w, thick, (lo[0], hi[0]))
-    fig, ax = plt.subplots(figsize=(7, 3.2))
+    fig, ax = plt.subplots(figsize=(9, 3.2))
     ax.step(x, h, where="mid", color="sienna", label="bed thickness")
     ax.axhline(thick, color="grey", lw=0.8, ls="--", label=f"threshold of the width ({1e3 * thick:.3g} mm)")
     over = np.flatnonzero(h >= thick)
@@ -378,11 +389,11 @@ def deposit_figure(case, particles):
     ref = case.deposit.reference_width
     if ref:
         c = m["centroid_x_m"]
-        ax.plot([c - 0.5 * ref, c + 0.5 * ref], [-0.22 * h.max()] * 2, color="C3", lw=2.0,
-                label=f"measured width {ref:g} m (case: deposit.reference_width), about the centroid")
-    ax.set(xlabel="x [m]", ylabel="bed thickness [m]", ylim=(-0.3 * max(h.max(), thick), 1.15 * max(h.max(), thick)),
+        ax.plot([c - 0.5 * ref, c + 0.5 * ref], [-0.3 * h.max()] * 2, color="C3", lw=2.0,
+                label=f"measured width {ref:g} m (deposit.reference_width)")
+    ax.set(xlabel="x [m]", ylabel="bed thickness [m]", ylim=(-0.38 * max(h.max(), thick), 1.15 * max(h.max(), thick)),
            title=f"{case.name}: deposit at the end (central 90 % within {m['span90_m']:.3f} m)")
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))      # beside: the profile fills the axes
     return fig
 
 

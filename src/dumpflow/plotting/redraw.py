@@ -66,4 +66,17 @@ def redraw(folder: Path, load_case) -> list[Path]:
                          "mobile": np.array([r["fixed"] == "0" for r in rr]),
                          "lost": np.array([r["lost"] == "1" for r in rr])}
     return write_figures(folder / "figures", case, header, rows, load_snapshots(folder / "snapshots.npz"), particles,
-                         load_snapshots(folder / "frames.npz"))
+                         load_snapshots(folder / "frames.npz"), _deposit_top(folder))
+
+
+def _deposit_top(folder: Path):
+    """The deposit's bound the run used (summary.json): the particles above it are not deposit;
+    -inf when none was; None when the summary does not say (a run of an older version)."""
+    import json
+    try:
+        dep = json.loads((folder / "summary.json").read_text()).get("deposit") or {}
+    except (OSError, ValueError):
+        return None
+    if dep.get("n_particles") == 0:
+        return float("-inf")
+    return dep.get("max_y_m")

@@ -227,8 +227,11 @@ class FiguresWriter(Writer):
         for snap in (snaps.records() if snaps else []):
             if snap["t"] not in self._drawn:        # taken before the checkpoint a resume continues
                 self.jobs.submit(snapshot_figures, sim.out / "figures", self.case, snap)
+        from ..diagnostics.probes import DepositProbe
+        deposit = next((pr for pr in ts.probes if isinstance(pr, DepositProbe)), None)
         self.jobs.submit(run_figures, sim.out / "figures", self.case, ts.header, list(ts.rows),
-                         sim.final_particles(), frames.records() if frames else [])
+                         sim.final_particles(), frames.records() if frames else [],
+                         deposit.top if deposit is not None else None)
 
     def close(self, sim):
         self.jobs.wait()
