@@ -31,14 +31,14 @@ from __future__ import annotations
 
 import math
 
-from .._numba import njit, njit_inline, njit_parallel, prange
+from .._numba import njit_inline, njit_parallel, prange
 from .contact_laws import contact_law, law_row
 from .dashpot import ACTIVE, RATES, dashpot_scales, read_two, write_two
 from .tangential import rolling_torque, tangential_force
 from .walls import wall_direction
 
 
-@njit
+@njit_inline
 def contact(law_p, roll_p, dt,
             nx, ny, nz, delta, ri, rj, m_eff, r_eff,
             vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz, xx, xy, xz, dp, rates_i, rates_j, mob_i, mob_j):
@@ -46,7 +46,9 @@ def contact(law_p, roll_p, dt,
     w_i, w_j the angular velocities; ``dp`` the dashpots' scheme with the bodies' damping
     rates and mobilities (``dashpot``).  Returns the force on i, the torque on i, the new
     tangential history, F_n, the tangential force and the rolling torque, and the dashpots
-    acting (c_n, c_t; 0 where the force is clipped or the contact slides)."""
+    acting (c_n, c_t; 0 where the force is clipped or the contact slides).  Inlined into the
+    kernel: as a call its 30 arguments and 18 results went through the stack (settle-box's
+    force kernel ~1,350 -> ~1,100 us a step, the same arithmetic)."""
     # relative velocity of the contact point: v_i - v_j + (r_i w_i + r_j w_j) x n
     sx, sy, sz = ri * wix + rj * wjx, ri * wiy + rj * wjy, ri * wiz + rj * wjz
     cvx = vx + (sy * nz - sz * ny)
@@ -79,9 +81,16 @@ def _mobility(p, i):
 
 
 @njit_inline
-def _zero(a, s):
-    for k in range(a.shape[1]):
-        a[s, k] = 0.0
+def _clear(hist, pair, dp, s):
+    """No contact at entry s: its history, force and torque (and active dashpots) zero.  Written
+    out element by element: a loop over the row's length was a call of memset per row (its call
+    and the spills around it, 4 per pair out of contact, ~15 % of settle-box's force kernel)."""
+    hist[s, 0] = 0.0
+    hist[s, 1] = 0.0
+    hist[s, 2] = 0.0
+    for k in range(6):
+        pair[s, k] = 0.0
+    write_two(dp, pair, s, ACTIVE, 0.0, 0.0)
 
 
 @njit_parallel
@@ -94,33 +103,29 @@ def contact_forces(p, nl, walls, wall_hist, law_p, law_rows, material, roll_p, d
     n = pos.shape[0]
     nmat = int(round(math.sqrt(law_rows.shape[0])))     # the table is materials x materials
     offsets, index, hist, mirror, pair = nl.offsets, nl.index, nl.history, nl.mirror, nl.pair
-    wall_offsets, wall_index = nl.wall_offsets, nl.wall_index
-    # pass 1: every pair once, into both of its entries
+    wall_offsets, wall_index, own_offsets, own = nl.wall_offsets, nl.wall_index, nl.own_offsets, nl.own
+    # pass 1: every pair once (by i, the entries it owns), into both of its entries
     for i in prange(n):
         live_i = p.mobile[i] and p.active[i]
         xi, yi, zi, ri = pos[i, 0], pos[i, 1], pos[i, 2], rad[i]
         rates_i = read_two(dp, rates, i, RATES)
         mob_i = _mobility(p, i)
-        for s in range(offsets[i], offsets[i + 1]):
+        for q in range(own_offsets[i], own_offsets[i + 1]):
+            s = own[q]
             j = index[s]
             t = mirror[s]                        # j's entry for i, or -1 (j fixed or unlisted)
-            if t >= 0 and j < i:
-                continue                         # j evaluates this pair
             live_j = t >= 0 and p.mobile[j] and p.active[j]
             if not live_i:                       # a lost particle: its partner sees no contact
                 if live_j:
-                    _zero(hist, t)
-                    _zero(pair, t)
+                    _clear(hist, pair, dp, t)
                 continue
             dx, dy, dz = pos[j, 0] - xi, pos[j, 1] - yi, pos[j, 2] - zi
             rsum = ri + rad[j]
             d2 = dx * dx + dy * dy + dz * dz
             if d2 >= rsum * rsum or not p.active[j]:
-                _zero(hist, s)
-                _zero(pair, s)
+                _clear(hist, pair, dp, s)
                 if live_j:
-                    _zero(hist, t)
-                    _zero(pair, t)
+                    _clear(hist, pair, dp, t)
                 continue
             d = math.sqrt(d2)
             inv = 1.0 / d
