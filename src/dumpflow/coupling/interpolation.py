@@ -11,7 +11,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from .._numba import njit
+from .._numba import njit, njit_inline
 
 CICGrid = namedtuple("CICGrid", "cx cy cz fx fy fz g flat")
 """What the interpolation needs of a grid: cell centres and faces along x, y, z (compact,
@@ -24,7 +24,7 @@ def cic_grid(grid) -> CICGrid:
     return CICGrid(*c, *f, np.array(grid.g, np.int64), bool(grid.flat_z))
 
 
-@njit
+@njit_inline
 def axis_weights(coords, x):
     """(i0, i1, w1) such that x ~ (1 - w1) coords[i0] + w1 coords[i1], clamped to the ends."""
     n = len(coords)
@@ -39,20 +39,24 @@ def axis_weights(coords, x):
     return i, i + 1, w
 
 
-@njit
+@njit_inline
 def _cell_of(f, x):
-    """The cell i with f[i] <= x < f[i+1] on the faces f, clamped to [0, len(f) - 2]."""
-    lo, hi = 0, len(f) - 1
-    while hi - lo > 1:
-        mid = (lo + hi) >> 1
-        if f[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return lo
+    """The cell i with f[i] <= x < f[i+1] on the faces f, clamped to [0, len(f) - 2].
+
+    A binary search without branches (each halving's step is a product, not a jump: the
+    branch was as random as the point): with the interpolation inlined into its callers
+    (``njit_inline``: an array argument of a call is a reference count up and down), the
+    hopper's 38,000 markers 10.9 -> 9.4 ms a step inlined, 8.5 ms without the branch."""
+    base = 0
+    length = len(f) - 1
+    while length > 1:
+        half = length >> 1
+        base += half * (f[base + half] <= x)
+        length -= half
+    return base
 
 
-@njit
+@njit_inline
 def face_and_centre_weights(f, c, x):
     """``axis_weights`` of x on both the faces f and the centres c of one axis, from one
     search: (i0, i1, wi) on the faces, (j0, j1, wj) on the centres.  The staggered
@@ -76,7 +80,7 @@ def face_and_centre_weights(f, c, x):
     return i0, i1, wi, j0, j1, wj
 
 
-@njit
+@njit_inline
 def point_weights(ax, ay, az, x, y, z, flat):
     """Linear (CIC) weights of a point on the nodes ax, ay, az (a flat axis: node 0 only):
     (i0, i1, wx, j0, j1, wy, k0, k1, wz), the weight of node 1 along each axis."""

@@ -16,11 +16,11 @@ import numpy as np
 
 from concurrent.futures import ThreadPoolExecutor
 
-from .._numba import njit
+from .._numba import njit, njit_inline
 from ..coupling.interpolation import face_and_centre_weights
 
 
-@njit
+@njit_inline
 def trilinear(u, i0, i1, wi, j0, j1, wj, k0, k1, wk, gx, gy, gz, flat):
     """u interpolated linearly between the nodes (i, j, k) with the weights of node 1
     (padded by the ghost widths gx, gy, gz)."""
@@ -35,7 +35,7 @@ def trilinear(u, i0, i1, wi, j0, j1, wj, k0, k1, wk, gx, gy, gz, flat):
     return (1 - wk) * lo + wk * hi
 
 
-@njit
+@njit_inline
 def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
     """The water velocity at a point, each component linear between its own faces
     (u0 on x faces and y, z centres, ...); one search per axis serves all three."""
