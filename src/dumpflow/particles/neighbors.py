@@ -197,14 +197,19 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
                         history[s, 1] = old.history[t, 1]
                         history[s, 2] = old.history[t, 2]
                         break
-    # each entry's mirror: j's entry for i (both lists exist: the cut-off is symmetric)
+    # each entry's mirror: j's entry for i (both lists exist: the cut-off is symmetric), found
+    # from the lower index and written to both entries (each pair by one i: no two write one
+    # entry); searching from both sides was ~1.1 of settle-box's ~6 ms build
     mirror = np.full(offsets[n], -1, np.int64)
     for i in prange(n):
         for s in range(offsets[i], offsets[i + 1]):
             j = index[s]
+            if j < i:
+                continue
             for t in range(offsets[j], offsets[j + 1]):
                 if index[t] == i:
                     mirror[s] = t
+                    mirror[t] = s
                     break
     # the entries each particle evaluates: against a fixed particle, or one of higher index
     own_offsets = np.zeros(n + 1, np.int64)
