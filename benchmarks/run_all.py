@@ -62,7 +62,9 @@ class Busy:
 
 
 def row(rows, case, what, ours, peer, ratio, target, met):
+    """One row of the table, printed at once: a later row that fails loses none before it."""
     rows.append((case, what, ours, peer, ratio, target, "" if met is None else "met" if met else "**missed**"))
+    print("| " + " | ".join(rows[-1]) + " |", flush=True)
 
 
 def main():
@@ -77,6 +79,7 @@ def main():
     work = Path(tempfile.mkdtemp(prefix="dumpflow-bench-all-"))
     print(f"# {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores; uptime: "
           f"{subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
+    print("(each row as it is measured; the whole table at the end)", flush=True)
     rows = []
     # warm the Numba cache (the first run after an install compiles, about a minute)
     command(["run", "hopper", "--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05"])
@@ -91,7 +94,7 @@ def main():
         dam_break_rows(rows, work, args)
     if args.suite:
         suite_rows(rows)
-    print("| case | what | dumpflow | peer | ratio | target | |")
+    print("\n| case | what | dumpflow | peer | ratio | target | |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
         print("| " + " | ".join(r) + " |")
@@ -165,7 +168,13 @@ def dam_break_rows(rows, work, args):
         row(rows, "dam-break-obstacle", "whole command", f"{ours['wall_s']:.2f} s", "interFoam not run", "",
             ">= 4x", False)
     else:
-        peer = bd.run_interfoam("damBreak-bench", work / "peers")
+        try:
+            peer = bd.run_interfoam("damBreak-bench", work / "peers")
+        except SystemExit as e:           # not installed, or its tutorial missing: say so, keep the table
+            print(e, file=sys.stderr)
+            row(rows, "dam-break-obstacle", "whole command", f"{ours['wall_s']:.2f} s",
+                "interFoam failed (see above)", "", ">= 4x", False)
+            return
         ratio = peer["wall_s"] / ours["wall_s"]
         row(rows, "dam-break-obstacle", "whole command vs interFoam's process", f"{ours['wall_s']:.2f} s",
             f"interFoam {peer['wall_s']:.2f} s", f"{ratio:.2f}", ">= 4x", ratio >= 4.0)

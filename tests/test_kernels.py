@@ -131,6 +131,20 @@ def test_neighbor_list_matches_brute_force_and_keeps_history():
         assert list(nl.wall_index[nl.wall_offsets[i]:nl.wall_offsets[i + 1]]) == (near if p.mobile[i] else [])
         n_walls += len(near) if p.mobile[i] else 0
     assert n_walls > 50
+    # each entry's mirror is the partner's entry for the same pair (-1: the partner has no list),
+    # and the entries the particles own (``own``) hold every pair exactly once
+    owner = np.repeat(np.arange(len(p)), np.diff(nl.offsets))
+    for s, (i, j) in enumerate(zip(owner, nl.index)):
+        t = nl.mirror[s]
+        if p.mobile[j]:
+            assert t >= 0 and owner[t] == j and nl.index[t] == i and nl.mirror[t] == s
+        else:
+            assert t == -1
+    owned = [(owner[s], nl.index[s]) for s in nl.own]
+    assert all(owner[s] == i for i in range(len(p)) for s in nl.own[nl.own_offsets[i]:nl.own_offsets[i + 1]])
+    pairs = {tuple(sorted(ij)) if p.mobile[ij[1]] else ij for ij in zip(owner, nl.index)}
+    assert len(owned) == len(set(owned)) == len(pairs)
+    assert {tuple(sorted(ij)) if p.mobile[ij[1]] else ij for ij in owned} == pairs
     nl.history[:] = rng.normal(size=nl.history.shape)
     before = {(i, j): nl.history[s].copy() for i in range(len(p))
               for s, j in zip(range(nl.offsets[i], nl.offsets[i + 1]), nl.index[nl.offsets[i]:nl.offsets[i + 1]])}
