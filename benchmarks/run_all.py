@@ -81,8 +81,12 @@ def main():
           f"{subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
     print("(each row as it is measured; the whole table at the end)", flush=True)
     rows = []
-    # warm the Numba cache (the first run after an install compiles, about a minute)
-    command(["run", "hopper", "--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05"])
+    # warm the Numba cache (the first run after an install compiles, about a minute), for both
+    # dashpots: each is its own compiled kernel, and a cold one put ~20 s of compiling into the
+    # exponential rows' run times (2026-12-20: hopper 25.3 s, settle-box 32.9 s, hopper-3d 62 s)
+    for dashpot in ("explicit", "exponential"):
+        command(["run", "hopper", "--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05",
+                 "--set", f"dem.dashpot={dashpot}"])
 
     if "hopper" in args.only:
         hopper_rows(rows, work, args)
@@ -119,8 +123,10 @@ def hopper_rows(rows, work, args):
 
 
 def hopper_3d_rows(rows, work, args):
-    command(["run", "hopper-3d", "--out", str(work / "warm3"), "--set", "time.end=0.01",
-             "--set", "settle.max_time=0.01", "--set", "output.paraview_interval=0"])
+    for dashpot in ("explicit", "exponential"):
+        command(["run", "hopper-3d", "--out", str(work / "warm3"), "--set", "time.end=0.01",
+                 "--set", "settle.max_time=0.01", "--set", "output.paraview_interval=0",
+                 "--set", f"dem.dashpot={dashpot}"])
     end3 = 0.2 if args.quick else 1.0
     _, s3 = command(["run", "hopper-3d", "--out", str(work / "hopper-3d"), "--set", f"time.end={end3}",
                      "--set", "output.paraview_interval=0"])
@@ -152,6 +158,7 @@ def settle_rows(rows, work, args):
             f"{ours['h99']:.4f}, {ours['phi']:.3f}", f"{peer['h99']:.4f}, {peer['phi']:.3f}",
             f"dh {1e3 * (ours['h99'] - peer['h99']):+.1f} mm", "the same bed", abs(ours['h99'] - peer['h99']) < 2e-3)
         if case == "settle-box":
+            bs.run_dumpflow(case, 0.01, work / f"{case}-exponential", ["dem.dashpot=exponential", "dem.dt=auto"])  # warm
             ex = bs.run_dumpflow(case, end, work / f"{case}-exponential", ["dem.dashpot=exponential", "dem.dt=auto"])
             peer_wall = bs.COUNT[case] * (end / 1e-5) / peer["rate"]
             row(rows, f"{case} ({end:g} s), exponential dashpot", "wall time to settle; bed h99 [m], solid fraction",
