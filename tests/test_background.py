@@ -41,3 +41,35 @@ def test_figure_jobs_run_in_a_second_process_and_report_its_errors():
     here = FigureJobs(background=False)
     here.submit(os.getpid)
     assert here.wait() == [os.getpid()]
+
+
+def _slow_pid(seconds):
+    import time
+    time.sleep(seconds)
+    return os.getpid()
+
+
+def test_jobs_beside_a_busy_worker_are_drawn_here_and_an_idle_worker_ends_at_once():
+    from dumpflow.plotting import worker
+    jobs = FigureJobs()
+    jobs.submit(os.getpid, start_worker=True)
+    (pid,) = jobs.wait()
+    jobs.submit(os.getpid, beside=True)              # the worker idles: the job goes there
+    assert jobs.wait() == [pid]
+    jobs.submit(_slow_pid, 1.0)
+    jobs.submit(os.getpid, beside=True)              # the worker is busy: drawn here meanwhile
+    assert jobs.wait() == [pid, os.getpid()]
+    late = FigureJobs()
+    late.submit(_slow_pid, 0.5)
+    worker.stop()                                    # a job still running is waited for, not lost
+    assert late.wait() == [pid]
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)
+    jobs.submit(os.getpid, start_worker=True)        # a later run starts a new worker
+    (again,) = jobs.wait()
+    assert again not in (pid, os.getpid())
+    jobs.submit(os.getpid)
+    worker.stop()                                    # idle: ended without its teardown
+    assert jobs.wait() == [again]
+    with pytest.raises(ProcessLookupError):
+        os.kill(again, 0)

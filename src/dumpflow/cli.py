@@ -436,8 +436,13 @@ def main(argv: list[str] | None = None) -> int:
     # a single run or a resume keeps what it prints in DIR/run.log (runlog)
     one_run = args.command == "resume" or (args.command == "run" and getattr(args, "seeds", None) is None)
     from .runlog import teed
-    with teed() if one_run else contextlib.nullcontext():
-        return _dispatch(args)
+    try:
+        with teed() if one_run else contextlib.nullcontext():
+            return _dispatch(args)
+    finally:
+        worker = sys.modules.get("dumpflow.plotting.worker")     # loaded only where figures were drawn
+        if worker is not None:
+            worker.stop()
 
 
 def _dispatch(args) -> int:

@@ -12,6 +12,13 @@ the same process (the test suite, the API).  It ignores SIGINT: a terminal's Ctr
 reaches the whole process group, and the run decides what an interrupt means.  Where a
 process cannot start one (a daemonic process, such as a Dask worker running a sweep
 member) the figures are drawn in the calling process, as before.
+
+At the end of a run the worker draws the run's figures while this process would only wait
+for them: the jobs a writer marks ``beside`` are then drawn here at the same time (the 2D
+hopper's cloud and mound beside its gauges, deposit and animation: summary.json to
+report.html 3.0 -> 2.3 s).  ``stop`` ends an idle worker at the command's end without its
+interpreter's teardown (~0.4-0.6 s).  With ``__main__``'s exit the 2D hopper's command
+outside its run went 5.3 -> 3.5 s (2026-12-20, four alternated pairs, 2 cores).
 """
 from __future__ import annotations
 
@@ -19,6 +26,7 @@ import multiprocessing as mp
 from concurrent.futures import Future, ProcessPoolExecutor
 
 _pool: ProcessPoolExecutor | None = None
+_pending: set[Future] = set()       # the worker's jobs not yet done, of every FigureJobs
 
 
 def _ignore_sigint() -> None:
@@ -57,11 +65,16 @@ class FigureJobs:
         self.background = background
         self.jobs: list[Future] = []
 
-    def submit(self, fn, *args, start_worker: bool = False) -> None:
+    def submit(self, fn, *args, start_worker: bool = False, beside: bool = False) -> None:
+        """Start ``fn(*args)``: in the worker, or here; with ``beside``, here at once while the
+        worker is busy with other jobs (both processes draw, neither waits for the other)."""
         pool = _executor(start_worker) if self.background else None
-        if pool is not None:
+        if pool is not None and not (beside and _pending):
             try:
-                self.jobs.append(pool.submit(fn, *args))
+                job = pool.submit(fn, *args)
+                _pending.add(job)
+                job.add_done_callback(_pending.discard)
+                self.jobs.append(job)
                 return
             except RuntimeError:                      # the worker broke: draw here
                 pass
@@ -79,3 +92,21 @@ class FigureJobs:
             elif result is not None:
                 written.append(result)
         return written
+
+
+def stop() -> None:
+    """End the worker: at once when it has no job left (its Python's teardown, matplotlib's
+    included, is ~0.4-0.6 s at the end of every command that drew figures, and it holds no
+    state: every file it wrote is complete, each written atomically), else after its jobs."""
+    global _pool
+    pool, _pool = _pool, None
+    if pool is None:
+        return
+    if not _pending:
+        try:
+            import os
+            import signal
+            os.kill(pool.submit(os.getpid).result(timeout=10), signal.SIGTERM)
+        except Exception:                             # gone already, or not answering: shut it down below
+            pass
+    pool.shutdown(wait=True)

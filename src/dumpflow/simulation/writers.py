@@ -260,9 +260,12 @@ class DumpWriter(Writer):
         if self.figures and sim.status in ("completed", "interrupted", "diverged"):
             from ..plotting.dump import draw_cloud, draw_mound
             ts = sim.writer("timeseries")
-            self.jobs.submit(draw_cloud, sim.out / "figures" / "cloud.png", sim.info.name, ts.table(sim.model)[1])
+            # beside the run's figures, which the worker draws now (FiguresWriter.finish)
+            self.jobs.submit(draw_cloud, sim.out / "figures" / "cloud.png", sim.info.name, ts.table(sim.model)[1],
+                             beside=True)
             if found is not None:
-                self.jobs.submit(draw_mound, sim.out / "figures" / "mound.png", sim.info.name, profile, numbers)
+                self.jobs.submit(draw_mound, sim.out / "figures" / "mound.png", sim.info.name, profile, numbers,
+                                 beside=True)
 
     def close(self, sim):
         self.jobs.wait()
