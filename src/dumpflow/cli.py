@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -443,6 +444,23 @@ def main(argv: list[str] | None = None) -> int:
         worker = sys.modules.get("dumpflow.plotting.worker")     # loaded only where figures were drawn
         if worker is not None:
             worker.stop()
+
+
+def console() -> None:
+    """The ``dumpflow`` command and ``python -m dumpflow``: ``main``, then the exit.
+
+    When main returns, the command is done and every file it wrote is closed (each written
+    atomically or in a with-block; run.log's tee is closed by main).  What remains is the
+    interpreter tearing down its modules and arrays (NumPy, Numba, matplotlib, h5py): ~0.6 s of
+    the 2D hopper's command on this 2-core machine, which nobody waits for.  The exit handlers
+    still run (they join threads and close what registered itself); only the teardown after
+    them is skipped.  An exception or Ctrl-C leaving main exits the ordinary way."""
+    import atexit
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    atexit._run_exitfuncs()
+    os._exit(code or 0)
 
 
 def _dispatch(args) -> int:

@@ -17,7 +17,7 @@ At the end of a run the worker draws the run's figures while this process would 
 for them: the jobs a writer marks ``beside`` are then drawn here at the same time (the 2D
 hopper's cloud and mound beside its gauges, deposit and animation: summary.json to
 report.html 3.0 -> 2.3 s).  ``stop`` ends an idle worker at the command's end without its
-interpreter's teardown (~0.4-0.6 s).  With ``__main__``'s exit the 2D hopper's command
+interpreter's teardown (~0.4-0.6 s).  With ``cli.console``'s exit the 2D hopper's command
 outside its run went 5.3 -> 3.5 s (2026-12-20, four alternated pairs, 2 cores).
 """
 from __future__ import annotations
@@ -26,7 +26,12 @@ import multiprocessing as mp
 from concurrent.futures import Future, ProcessPoolExecutor
 
 _pool: ProcessPoolExecutor | None = None
-_pending: set[Future] = set()       # the worker's jobs not yet done, of every FigureJobs
+_pending: set[Future] = set()       # the worker's jobs, of every FigureJobs, until done
+
+
+def _busy() -> bool:
+    # done(), not membership: a job's done-callback may run just after its result is read
+    return any(not job.done() for job in list(_pending))
 
 
 def _ignore_sigint() -> None:
@@ -69,7 +74,7 @@ class FigureJobs:
         """Start ``fn(*args)``: in the worker, or here; with ``beside``, here at once while the
         worker is busy with other jobs (both processes draw, neither waits for the other)."""
         pool = _executor(start_worker) if self.background else None
-        if pool is not None and not (beside and _pending):
+        if pool is not None and not (beside and _busy()):
             try:
                 job = pool.submit(fn, *args)
                 _pending.add(job)
@@ -102,7 +107,7 @@ def stop() -> None:
     pool, _pool = _pool, None
     if pool is None:
         return
-    if not _pending:
+    if not _busy():
         try:
             import os
             import signal
