@@ -61,15 +61,14 @@ def test_jobs_beside_a_busy_worker_are_drawn_here_and_an_idle_worker_ends_at_onc
     assert jobs.wait() == [pid, os.getpid()]
     late = FigureJobs()
     late.submit(_slow_pid, 0.5)
-    worker.stop()                                    # a job still running is waited for, not lost
+    assert not worker.stop()                         # a job still running is waited for, not lost
     assert late.wait() == [pid]
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)
     jobs.submit(os.getpid, start_worker=True)        # a later run starts a new worker
     (again,) = jobs.wait()
     assert again not in (pid, os.getpid())
-    jobs.submit(os.getpid)
-    worker.stop()                                    # idle: ended without its teardown
-    assert jobs.wait() == [again]
+    assert worker.stop()                             # idle: ended at once, without its teardown
     with pytest.raises(ProcessLookupError):
         os.kill(again, 0)
+    assert not worker.stop()                         # none left to end

@@ -437,13 +437,8 @@ def main(argv: list[str] | None = None) -> int:
     # a single run or a resume keeps what it prints in DIR/run.log (runlog)
     one_run = args.command == "resume" or (args.command == "run" and getattr(args, "seeds", None) is None)
     from .runlog import teed
-    try:
-        with teed() if one_run else contextlib.nullcontext():
-            return _dispatch(args)
-    finally:
-        worker = sys.modules.get("dumpflow.plotting.worker")     # loaded only where figures were drawn
-        if worker is not None:
-            worker.stop()
+    with teed() if one_run else contextlib.nullcontext():
+        return _dispatch(args)
 
 
 def console() -> None:
@@ -454,9 +449,14 @@ def console() -> None:
     interpreter tearing down its modules and arrays (NumPy, Numba, matplotlib, h5py): ~0.6 s of
     the 2D hopper's command on this 2-core machine, which nobody waits for.  The exit handlers
     still run (they join threads and close what registered itself); only the teardown after
-    them is skipped.  An exception or Ctrl-C leaving main exits the ordinary way."""
+    them is skipped, and an idle figure worker is ended rather than torn down (``worker.stop``;
+    a caller of ``main`` in Python keeps it for its next run).  An exception or Ctrl-C leaving
+    main exits the ordinary way."""
     import atexit
     code = main()
+    worker = sys.modules.get("dumpflow.plotting.worker")     # loaded only where figures were drawn
+    if worker is not None:
+        worker.stop()
     sys.stdout.flush()
     sys.stderr.flush()
     atexit._run_exitfuncs()

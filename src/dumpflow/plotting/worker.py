@@ -99,19 +99,23 @@ class FigureJobs:
         return written
 
 
-def stop() -> None:
+def stop() -> bool:
     """End the worker: at once when it has no job left (its Python's teardown, matplotlib's
     included, is ~0.4-0.6 s at the end of every command that drew figures, and it holds no
-    state: every file it wrote is complete, each written atomically), else after its jobs."""
+    state: every file it wrote is complete, each written atomically), else after its jobs.
+    True when it was ended at once."""
     global _pool
     pool, _pool = _pool, None
     if pool is None:
-        return
+        return False
+    ended = False
     if not _busy():
         try:
             import os
             import signal
             os.kill(pool.submit(os.getpid).result(timeout=10), signal.SIGTERM)
+            ended = True
         except Exception:                             # gone already, or not answering: shut it down below
             pass
     pool.shutdown(wait=True)
+    return ended
