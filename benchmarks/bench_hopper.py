@@ -2,7 +2,8 @@
 
     python benchmarks/bench_hopper.py [--case hopper|hopper-3d] [--end 1.0] [--set KEY=VALUE ...]
 
-Runs ``dumpflow run hopper`` (a warm Numba cache: a short run first) and
+Runs ``dumpflow run hopper`` (a warm Numba cache: a short run first; ``--set settle.reuse=false``
+to settle in the measured run, else a bed kept by an earlier run is poured in) and
 prints the wall time per simulated second, the phases' shares (DEM,
 coupling, momentum, pressure, VOF, turbulence, properties) from
 summary.json, the DEM sub-steps per fluid step, what limited the fluid step,
@@ -42,9 +43,10 @@ def main():
     rss = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", txt).group(1)) / 1024
     s = json.loads((work / "run" / "summary.json").read_text())
     settle = s.get("settle", {})
+    how = "the bed kept by an earlier run poured in" if settle.get("reused") else "settled in this run"
     print(f"{args.case}, {args.end} s simulated: wall {s['wall_time_s']:.1f} s (settling stage included: "
-          f"{settle.get('settle_time_s', 0):.2f} s simulated), {s['wall_time_per_simulated_s']:.1f} s per "
-          f"simulated s, peak memory {rss:.0f} MB")
+          f"{settle.get('settle_time_s', 0):.2f} s simulated, {how}, {settle.get('wall_time_s', 0):.2f} s), "
+          f"{s['wall_time_per_simulated_s']:.1f} s per simulated s, peak memory {rss:.0f} MB")
     print(f"  {s['n_particles']} beads + {s['n_fixed_particles']} fixed; "
           f"fluid steps {s['fluid_steps']} ({s['fluid_grid']} cells), DEM steps {s['dem_steps']} "
           f"({s['dem_substeps_per_fluid_step']:.1f} per fluid step), last fluid step limited by {s['fluid_dt_limited_by']}")

@@ -6,7 +6,9 @@ Rows (each figure measured in this job, on this machine; a peer beside us in the
 
 * ``hopper`` 2D, 1 s, markers and figures on: run time (summary ``wall_time_s``: settling,
   the run and the writers during it) and the whole command (start-up and the final files
-  included), a warm Numba cache.  Targets: run <= 2 s (goal 1 s), command <= 4 s.
+  included), a warm Numba cache; once settling (``settle.reuse = false``), then with the bed an
+  earlier run kept (``simulation.settled``), as a repeated run is.  Targets: run <= 2 s (goal
+  1 s), command <= 4 s.
 * ``hopper`` beside one CPU-bound process (a Python busy loop): slowdown <= 2.2x.
 * ``hopper`` and ``hopper-3d`` again with ``dem.dashpot = "exponential"`` (the DEM step ~6x
   longer, restitution changed: ``particles/dashpot.py``), and ``settle-box`` with it: the time
@@ -105,21 +107,36 @@ def main():
 
 
 def hopper_rows(rows, work, args):
-    wall, s = command(["run", "hopper", "--out", str(work / "hopper")])
+    # a run that settles (settle.reuse = false), then the runs an engineer repeats: the bed kept
+    # by an earlier run of the same particles poured in (``simulation.settled``, the same to the bit)
+    wall_s, ss = command(["run", "hopper", "--out", str(work / "hopper-settles"), "--set", "settle.reuse=false"])
+    row(rows, "hopper 2D, 1 s, settling", "run time (markers, figures on); whole command",
+        f"{ss['wall_time_s']:.1f} s ({ss['settle']['wall_time_s']:.1f} s settling); {wall_s:.1f} s", "", "",
+        "<= 2 s (goal 1 s); <= 4 s", ss["wall_time_s"] <= 2.0 and wall_s <= 4.0)
+    wall, s = kept_bed_run(["run", "hopper", "--out", str(work / "hopper")])
     quiet = wall
-    row(rows, "hopper 2D, 1 s", "run time (markers, figures on)", f"{s['wall_time_s']:.1f} s", "", "",
+    row(rows, "hopper 2D, 1 s, the bed kept", "run time (markers, figures on)", f"{s['wall_time_s']:.1f} s", "", "",
         "<= 2 s (goal 1 s)", s["wall_time_s"] <= 2.0)
-    row(rows, "hopper 2D, 1 s", "whole command", f"{wall:.1f} s", "", "", "<= 4 s", wall <= 4.0)
+    row(rows, "hopper 2D, 1 s, the bed kept", "whole command", f"{wall:.1f} s", "", "", "<= 4 s", wall <= 4.0)
     if not args.no_load:
         with Busy():
             wall_l, _ = command(["run", "hopper", "--out", str(work / "hopper-loaded")])
-        row(rows, "hopper 2D, 1 s", "whole command beside one busy process", f"{wall_l:.1f} s", "",
+        row(rows, "hopper 2D, 1 s, the bed kept", "whole command beside one busy process", f"{wall_l:.1f} s", "",
             f"{wall_l / quiet:.2f}x slower", "<= 2.2x", wall_l / quiet <= 2.2)
-    wall_e, se = command(["run", "hopper", "--out", str(work / "hopper-exponential"), "--set", "dem.dashpot=exponential"])
-    row(rows, "hopper 2D, 1 s, exponential dashpot", "run time; whole command",
+    wall_e, se = kept_bed_run(["run", "hopper", "--out", str(work / "hopper-exponential"),
+                               "--set", "dem.dashpot=exponential"])
+    row(rows, "hopper 2D, 1 s, exponential dashpot, the bed kept", "run time; whole command",
         f"{se['wall_time_s']:.1f} s; {wall_e:.1f} s", "", f"DEM step {se['dem_dt_s']:.2e} s", "<= 2 s; <= 4 s",
         se["wall_time_s"] <= 2.0 and wall_e <= 4.0)
 
+
+def kept_bed_run(args):
+    """(wall, summary) of a run that poured in a kept bed: run again when the first settled
+    (no bed of these particles was kept yet; it keeps one)."""
+    wall, s = command(args)
+    if not s["settle"]["reused"]:
+        wall, s = command(args)
+    return wall, s
 
 
 def hopper_3d_rows(rows, work, args):
@@ -128,15 +145,22 @@ def hopper_3d_rows(rows, work, args):
                  "--set", "settle.max_time=0.01", "--set", "output.paraview_interval=0",
                  "--set", f"dem.dashpot={dashpot}"])
     end3 = 0.2 if args.quick else 1.0
-    _, s3 = command(["run", "hopper-3d", "--out", str(work / "hopper-3d"), "--set", f"time.end={end3}",
-                     "--set", "output.paraview_interval=0"])
-    per_s = s3["wall_time_s"] if end3 == 1.0 else s3["wall_time_s"] / end3
-    row(rows, f"hopper-3d ({end3:g} s)", "run time per simulated s" + (" (scaled)" if end3 != 1.0 else ""),
-        f"{per_s:.0f} s", "", "", "<= 30 s", per_s <= 30.0)
-    _, s3e = command(["run", "hopper-3d", "--out", str(work / "hopper-3d-exponential"), "--set", f"time.end={end3}",
-                      "--set", "output.paraview_interval=0", "--set", "dem.dashpot=exponential"])
-    per_e = s3e["wall_time_s"] / end3
-    row(rows, f"hopper-3d ({end3:g} s), exponential dashpot", "run time per simulated s" + (" (scaled)" if end3 != 1.0 else ""),
+    # settling (its time said) and the bed kept: the settle stage's time is not scaled with end3
+    scaled = " (scaled)" if end3 != 1.0 else ""
+    for reuse, label in ((False, "settling"), (True, "the bed kept")):
+        _, s3 = (kept_bed_run if reuse else command)(
+            ["run", "hopper-3d", "--out", str(work / f"hopper-3d-{reuse}"), "--set", f"time.end={end3}",
+             "--set", "output.paraview_interval=0", "--set", f"settle.reuse={str(reuse).lower()}"])
+        st = s3["settle"]["wall_time_s"]
+        per_s = st + (s3["wall_time_s"] - st) / end3
+        row(rows, f"hopper-3d ({end3:g} s), {label}", "run time per simulated s" + scaled,
+            f"{per_s:.0f} s ({st:.1f} s settling)", "", "", "<= 30 s", per_s <= 30.0)
+    _, s3e = kept_bed_run(["run", "hopper-3d", "--out", str(work / "hopper-3d-exponential"),
+                           "--set", f"time.end={end3}", "--set", "output.paraview_interval=0",
+                           "--set", "dem.dashpot=exponential"])
+    st = s3e["settle"]["wall_time_s"]
+    per_e = st + (s3e["wall_time_s"] - st) / end3
+    row(rows, f"hopper-3d ({end3:g} s), exponential dashpot, the bed kept", "run time per simulated s" + scaled,
         f"{per_e:.0f} s", "", f"DEM step {s3e['dem_dt_s']:.2e} s", "<= 30 s", per_e <= 30.0)
 
 

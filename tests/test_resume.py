@@ -163,3 +163,23 @@ def test_output_files_respect_the_umask(tmp_path):
     assert r.returncode == 0, r.stderr
     for name in ("summary.json", "timeseries.csv", "case.toml", "checkpoint.npz", "history.h5"):
         assert os.stat(tmp_path / "r" / name).st_mode & 0o777 == 0o640, name
+
+
+def test_restored_arrays_keep_the_types_the_kernels_were_compiled_for():
+    """A read-only array as built (the particles' radii) comes back read-only: to Numba it is a
+    type of its own, and a writable copy made every kernel compile again on a resume (~40 s)."""
+    import numpy as np
+
+    from dumpflow.case import load_case
+    from dumpflow.case.build import build_simulation
+    from dumpflow.output.checkpoint import restore, state_tree
+
+    sim = build_simulation(load_case("hopper-dem", ["particles.count=50"]), None, progress=False)
+    p = sim.dem.particles
+    assert not p.radius.flags.writeable and p.pos.flags.writeable
+    arrays = {}
+    tree = state_tree(p, arrays, "p")
+    radius = p.radius
+    restore(p, tree, arrays)
+    assert p.radius is not radius and np.array_equal(p.radius, radius)
+    assert not p.radius.flags.writeable and p.pos.flags.writeable and p.pos.flags.c_contiguous

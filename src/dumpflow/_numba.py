@@ -31,13 +31,24 @@ def source_stamp(root: Path) -> str:
     return h.hexdigest()[:16]
 
 
+def cache_home() -> Path:
+    """dumpflow's cache folder: $XDG_CACHE_HOME/dumpflow, else ~/.cache/dumpflow (not made here;
+    RuntimeError or KeyError without a home folder)."""
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dumpflow"
+
+
+SOURCES = source_stamp(Path(__file__).resolve().parent)
+"""The stamp of this dumpflow's sources: what the kernels' cache and the kept settled beds
+(``simulation.settled``) are valid for."""
+
+
 def _cache_dir() -> str | None:
     """The kernels' cache folder for these sources, made (None: leave Numba's default)."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return None
     try:
-        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dumpflow"
-        here = base / f"numba-{source_stamp(Path(__file__).resolve().parent)}"
+        base = cache_home()
+        here = base / f"numba-{SOURCES}"
         here.mkdir(parents=True, exist_ok=True)
         old = sorted((p for p in base.glob("numba-*") if p != here), key=lambda p: p.stat().st_mtime)[:-2]
         for p in old:                  # keep this one and the two newest others

@@ -296,7 +296,7 @@ def build_simulation(case: Case, out=None, progress=None, force: bool = False, m
     settle = None
     if case.particles is not None and case.settle.enabled:
         s = case.settle
-        settle = Settle(s.max_time, s.kinetic_energy_ratio, tuple(s.release_walls))
+        settle = Settle(s.max_time, s.kinetic_energy_ratio, tuple(s.release_walls), s.reuse)
     info = RunInfo(case.name, case.dimension, case.model_dump(mode="json"))
     return Simulation(m, case.time.end, build_writers(case, m, out), out=out, info=info, settle=settle,
                       progress=progress, force=force)

@@ -143,6 +143,9 @@ class Settle(_Section):
                                         description="at rest when KE < this x the peak KE [-]")
     release_walls: list[str] = Field(default_factory=lambda: ["gate"], description=(
         "names of the walls removed at the release (t = 0), e.g. the gate under the hopper"))
+    reuse: bool = Field(True, description=(
+        "pour in the bed an earlier run settled from the same particles, walls, laws and code "
+        "(kept in ~/.cache/dumpflow/settled; the same bed to the bit) instead of settling again"))
 
 
 class Deposit(_Section):

@@ -96,7 +96,12 @@ def restore(target, tree, arrays):
     from the case); returns the value to put where ``target`` was."""
     if isinstance(tree, dict):
         if "$a" in tree:
-            return np.array(arrays[tree["$a"]], copy=True, order="C")
+            a = np.array(arrays[tree["$a"]], copy=True, order="C")
+            if isinstance(target, np.ndarray) and not target.flags.writeable:
+                # read-only as built (the particles' radii): to Numba a type of its own, so a
+                # writable copy made every kernel compile again (~40 s on a resume or a kept bed)
+                a.flags.writeable = False
+            return a
         if "$skip" in tree:
             return target
         if "$d" in tree:
@@ -133,19 +138,38 @@ def _digest(arrays: dict, names: list[str]) -> str:
     return h.hexdigest()
 
 
-def save(folder: Path, state: dict, case_dict: dict, version: str, time: float, steps: int) -> Path:
-    """Write ``folder``/checkpoint.npz atomically from a state dict of objects and records."""
-    from .files import write_atomic
+def pack(state, header: dict) -> bytes:
+    """The ``.npz`` bytes of ``state`` (its arrays and a manifest: ``header``, the state tree, the
+    arrays' names and checksum); a checkpoint and a kept settled bed (``simulation.settled``)."""
     arrays: dict = {}
     tree = state_tree(state, arrays)
     names = list(arrays)
-    manifest = {"format": FORMAT, "dumpflow_version": version, "case_sha256": case_hash(case_dict),
-                "time_s": float(time), "steps": int(steps), "tree": tree, "arrays": names,
-                "arrays_sha256": _digest(arrays, names)}
+    manifest = {"format": FORMAT, **header, "tree": tree, "arrays": names, "arrays_sha256": _digest(arrays, names)}
     buf = io.BytesIO()
     np.savez(buf, manifest=np.frombuffer(json.dumps(manifest).encode(), np.uint8),
              **{f"a{i}": arrays[n] for i, n in enumerate(names)})
-    return write_atomic(Path(folder) / NAME, buf.getvalue())
+    return buf.getvalue()
+
+
+def unpack(path: Path) -> tuple[dict, dict, bool]:
+    """(manifest, arrays by path, whether the arrays match their checksum) of a file ``pack``
+    wrote; ValueError with the reason for a file that is not one (truncated, foreign, pickled)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            manifest = json.loads(bytes(z["manifest"]).decode())
+            names = manifest["arrays"]
+            arrays = {n: z[f"a{i}"] for i, n in enumerate(names)}
+    except Exception as e:                          # truncated, foreign, object arrays
+        raise ValueError(f"{type(e).__name__}: {e}") from None
+    return manifest, arrays, _digest(arrays, names) == manifest.get("arrays_sha256")
+
+
+def save(folder: Path, state: dict, case_dict: dict, version: str, time: float, steps: int) -> Path:
+    """Write ``folder``/checkpoint.npz atomically from a state dict of objects and records."""
+    from .files import write_atomic
+    header = {"dumpflow_version": version, "case_sha256": case_hash(case_dict), "time_s": float(time),
+              "steps": int(steps)}
+    return write_atomic(Path(folder) / NAME, pack(state, header))
 
 
 def load(folder: Path, case_dict: dict, version: str) -> tuple[dict, dict]:
@@ -160,15 +184,9 @@ def load(folder: Path, case_dict: dict, version: str) -> tuple[dict, dict]:
         raise DumpflowError(f"resume: '{folder}' has no {NAME} (not a dumpflow run, or one stopped before its "
                             f"first checkpoint); run it again with dumpflow run")
     try:
-        with np.load(path, allow_pickle=False) as z:
-            manifest = json.loads(bytes(z["manifest"]).decode())
-            names = manifest["arrays"]
-            arrays = {n: z[f"a{i}"] for i, n in enumerate(names)}
-    except DumpflowError:
-        raise
-    except Exception as e:                          # truncated, foreign, object arrays
-        raise DumpflowError(f"resume: '{path}' cannot be read ({type(e).__name__}: {e}); it is not a dumpflow "
-                            f"checkpoint") from None
+        manifest, arrays, intact = unpack(path)
+    except ValueError as e:
+        raise DumpflowError(f"resume: '{path}' cannot be read ({e}); it is not a dumpflow checkpoint") from None
     if manifest.get("format") != FORMAT:
         raise DumpflowError(f"resume: '{path}' is checkpoint format {manifest.get('format')}, this dumpflow reads "
                             f"format {FORMAT}")
@@ -179,7 +197,7 @@ def load(folder: Path, case_dict: dict, version: str) -> tuple[dict, dict]:
         raise DumpflowError(f"resume: '{path}' belongs to another case than '{Path(folder) / 'case.toml'}' (their "
                             f"hashes differ): the checkpoint was copied in, or the folder's case was edited or "
                             f"replaced by a run that stopped before its first checkpoint; run the case again")
-    if _digest(arrays, names) != manifest.get("arrays_sha256"):
+    if not intact:
         raise DumpflowError(f"resume: '{path}' is damaged (its arrays do not match their checksum); run the case "
                             f"again")
     return manifest, arrays

@@ -46,10 +46,12 @@ class RunInfo:
 class Settle:
     """The preparation stage: DEM steps until the kinetic energy falls below
     ``kinetic_energy_ratio`` of its peak or ``max_time`` [s] passed; then the walls named in
-    ``release_walls`` are removed and the clock set to 0."""
+    ``release_walls`` are removed and the clock set to 0.  With ``reuse`` a bed an earlier run
+    settled from the same DEM is poured in instead (``settled``)."""
     max_time: float
     kinetic_energy_ratio: float
     release_walls: tuple = ()
+    reuse: bool = True
 
 
 class Simulation:
@@ -106,7 +108,33 @@ class Simulation:
 
     def settle(self) -> dict:
         """Let the inserted particles come to rest (DEM only: before release the
-        beads sit in the hopper, above the water), then open the release walls."""
+        beads sit in the hopper, above the water), then open the release walls; or pour in
+        the bed an earlier run settled from the same DEM (``settled``: the same to the bit)."""
+        from . import settled
+        s, m = self.settle_stage, self.dem
+        start = _time.perf_counter()
+        key = None
+        if s.reuse:
+            try:
+                key = settled.bed_key(m, s)
+            except DumpflowError:          # a state a checkpoint cannot hold: settled every time
+                key = None
+        info = settled.load_bed(m, key) if key is not None else None
+        if info is not None:
+            Progress("settling", s.max_time, self.progress).close(
+                f"the bed settled by an earlier run from the same particles, walls and laws (settled at "
+                f"{info['settle_time_s']:.2f} s; settle.reuse = false settles again)")
+            info["reused"] = True
+        else:
+            info = self._settle()
+            if key is not None:
+                settled.keep_bed(m, key, info)
+        info["wall_time_s"] = _time.perf_counter() - start      # this run's: settling, or pouring in
+        self.model.release()
+        return info
+
+    def _settle(self) -> dict:
+        """The settle stage itself: DEM steps to rest, the release walls removed, the clock at 0."""
         s, m = self.settle_stage, self.dem
         m.bodies_clock_running = False           # doors and pistons wait at their start for the release
         chunk = max(1, int(round(0.01 / m.dt)))
@@ -135,11 +163,10 @@ class Simulation:
                                 f"wall names in this case: {sorted(set(m.wall_names) - {''})}")
         info = {"settle_time_s": m.time - t0, "peak_kinetic_energy_J": peak, "kinetic_energy_J": ke,
                 "at_rest": at_rest, "max_overlap_rel": float(overlap), "released_walls": list(s.release_walls),
-                "dem_steps": int(round((m.time - t0) / m.dt))}
+                "dem_steps": int(round((m.time - t0) / m.dt)), "reused": False}
         m.time = 0.0
         m.steps = 0
         m.bodies_clock_running = True
-        self.model.release()
         return info
 
     def _targets(self) -> tuple:
