@@ -101,3 +101,9 @@ def test_only_the_most_recently_used_beds_are_kept(tmp_path):
         os.utime(f, (1000 + i, 1000 + i))
     settled._prune(tmp_path, keep=3)
     assert sorted(p.name for p in tmp_path.glob("*.npz")) == ["2.npz", "3.npz", "4.npz"]
+    (tmp_path / "4.npz").write_bytes(b"x" * 10)                # the newest: kept whatever its size
+    os.utime(tmp_path / "4.npz", (1004, 1004))
+    settled._prune(tmp_path, keep=3, max_bytes=11)             # 4 (10 bytes) and 3 (1) fit, 2 does not
+    assert sorted(p.name for p in tmp_path.glob("*.npz")) == ["3.npz", "4.npz"]
+    settled._prune(tmp_path, keep=3, max_bytes=1)
+    assert sorted(p.name for p in tmp_path.glob("*.npz")) == ["4.npz"]

@@ -24,7 +24,7 @@ change anywhere else (the fluid, the coupling, the outputs, the time) keeps it. 
 a checkpoint's format (arrays and a manifest, no code, checksummed, written atomically); one
 that cannot be read, fails its checksum or was written for another key is said so, settled
 again and replaced.  ``settle.reuse = false`` neither reads nor writes one.  The
-``KEEP`` most recently used beds are kept, the others deleted.
+``KEEP`` most recently used beds are kept, within ``MAX_BYTES``, the others deleted.
 """
 from __future__ import annotations
 
@@ -41,6 +41,9 @@ from ..output import checkpoint
 from ..output.files import write_atomic
 
 KEEP = 64
+MAX_BYTES = 1 << 30
+"""At most this many beds, and of at most this many bytes in all (hopper-3d's is 5 MB; a
+field-scale load of a million parcels ~0.5 GB)."""
 
 
 def folder() -> Path | None:
@@ -115,15 +118,21 @@ def keep_bed(dem, key: str, info: dict) -> Path | None:
     return path
 
 
-def _prune(where: Path, keep: int = KEEP) -> None:
-    """Delete all but the ``keep`` most recently used beds."""
+def _prune(where: Path, keep: int = KEEP, max_bytes: int = MAX_BYTES) -> None:
+    """Delete all but the ``keep`` most recently used beds, and the older ones past
+    ``max_bytes`` in all (the newest is always kept)."""
     beds = []
     for p in where.glob("*.npz"):
         try:
-            beds.append((p.stat().st_mtime, p))
+            st = p.stat()
+            beds.append((st.st_mtime, st.st_size, p))
         except OSError:                    # deleted by another run meanwhile
             pass
-    for _, p in sorted(beds, reverse=True)[keep:]:
+    total = 0
+    for n, (_, size, p) in enumerate(sorted(beds, key=lambda b: b[0], reverse=True)):
+        total += size
+        if n == 0 or (n < keep and total <= max_bytes):
+            continue
         try:
             p.unlink()
         except OSError:
