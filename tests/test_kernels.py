@@ -160,3 +160,32 @@ def test_neighbor_list_matches_brute_force_and_keeps_history():
             else:
                 assert np.all(nl2.history[s] == 0.0)
     assert kept > 1000
+
+
+def test_lists_are_in_index_order_whatever_the_cell_grid_and_an_unordered_old_list_keeps_its_history():
+    """The rows are sorted, so the lists (and the order the forces are summed in) do not depend
+    on the cell size the grid picks; a rebuild carries the history from an old row in any order."""
+    p, rng = random_pack(400, seed=5)
+    skin = 0.0004
+    walls, _ = wall_arrays(WALLS)
+    lists = []
+    for r_cell in (p.radius.max(), 2.5 * p.radius.max()):        # cells of the cut-off, and larger ones
+        grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), r_cell, skin, len(p))
+        lists.append(grid.build(p.arrays(), empty_neighbor_list(len(p)), walls))
+    a, b = lists
+    assert not np.isclose(CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p)).size,
+                          CellGrid((0, 0, 0), (0.04, 0.04, 0.02), 2.5 * p.radius.max(), skin, len(p)).size)
+    assert np.array_equal(a.offsets, b.offsets) and np.array_equal(a.index, b.index)
+    assert all(np.all(np.diff(a.index[a.offsets[i]:a.offsets[i + 1]]) > 0) for i in range(len(p)))
+    assert np.array_equal(a.mirror, b.mirror) and np.array_equal(a.own, b.own)
+    # an old list whose rows are reversed (as no build writes them): its history still carried
+    a.history[:] = rng.normal(size=a.history.shape)
+    rev_index, rev_hist = a.index.copy(), a.history.copy()
+    for i in range(len(p)):
+        lo, hi = a.offsets[i], a.offsets[i + 1]
+        rev_index[lo:hi], rev_hist[lo:hi] = a.index[lo:hi][::-1], a.history[lo:hi][::-1]
+    grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p))
+    ordered = grid.build(p.arrays(), a, walls)
+    reversed_ = grid.build(p.arrays(), a._replace(index=rev_index, history=rev_hist), walls)
+    assert np.array_equal(ordered.index, reversed_.index) and np.array_equal(ordered.history, a.history)
+    assert np.array_equal(reversed_.history, a.history) and np.abs(a.history).sum() > 0

@@ -11,7 +11,8 @@ itself, which needs no locks and runs in parallel.
 The tangential history of a contact is stored per list entry; a rebuild
 copies it to the pair's new entry, so contacts keep their spring across
 rebuilds.  Lists are compressed rows: ``offsets[i]:offsets[i+1]`` indexes
-``index`` (the neighbour ids) and ``history`` (xi, 3 components, [m]).
+``index`` (the neighbour ids, in increasing order: the forces are summed in that order, so a
+run does not depend on the cell grid) and ``history`` (xi, 3 components, [m]).
 
 Each entry also knows its mirror (``mirror[s]``: the partner's entry for the same
 pair, -1 against a fixed particle), so that the force kernel evaluates a pair once
@@ -59,8 +60,10 @@ def _cell_coord(x, lo, inv_h, nc):
 
 
 @njit
-def bin_particles(pos, active, lo, inv_h, nc):
-    """Counting sort of the active particles into cells: (cell_start, items)."""
+def bin_particles(pos, radius, active, lo, inv_h, nc):
+    """Counting sort of the active particles into cells: (cell_start, items, near), ``near[k]``
+    the position and radius of particle ``items[k]`` (x, y, z, r), so that a scan of a cell
+    reads one contiguous block instead of gathering from the particles' order."""
     n = pos.shape[0]
     ncell = nc[0] * nc[1] * nc[2]
     cell = np.full(n, -1, np.int64)
@@ -75,37 +78,60 @@ def bin_particles(pos, active, lo, inv_h, nc):
         start[c + 1] += start[c]
     fill = start[:-1].copy()
     items = np.empty(start[ncell], np.int64)
+    near = np.empty((start[ncell], 4))
     for i in range(n):
         if cell[i] >= 0:
-            items[fill[cell[i]]] = i
+            k = fill[cell[i]]
+            items[k] = i
+            near[k, 0], near[k, 1], near[k, 2], near[k, 3] = pos[i, 0], pos[i, 1], pos[i, 2], radius[i]
             fill[cell[i]] += 1
-    return start, items
+    return start, items, near
 
 
 @njit_inline
-def _scan_cells(i, p, start, items, lo, inv_h, nc, skin, out, k, limit):
+def _scan_block(i, xi, yi, zi, ri, s0, s1, items, near, skin, out, k, limit, count):
+    """The particles s0..s1 of the cell sort within ri + r_j + skin of particle i (see
+    ``_scan_cells``); returns the count so far."""
+    for s in range(s0, s1):
+        j = items[s]
+        if j == i:
+            continue
+        dx, dy, dz = near[s, 0] - xi, near[s, 1] - yi, near[s, 2] - zi
+        cut = ri + near[s, 3] + skin
+        if dx * dx + dy * dy + dz * dz < cut * cut:
+            if k >= 0 and count < limit:
+                out[k + count] = j
+            count += 1
+    return count
+
+
+@njit_inline
+def _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, out, k, limit):
     """Visit the 27 cells around particle i and count its neighbours; unless k < 0, write
-    the first ``limit`` of them into out from k."""
+    the first ``limit`` of them into out from k.  Cells adjacent along the last axis with
+    more than one cell (z in 3D, y in 2D) are one run of the cell sort, scanned as one
+    block: 9 blocks (2D: 3) instead of 27 cells, the same particles in the same order; and
+    the block is read from ``near``, contiguous, not from the particles' arrays.  Alone
+    this was worth little (hopper-3d's settled pack, 7,140 beads, one process: 9.3 -> 8.6 ms
+    a build, within the noise); it is what lets small cells cost little (``CellGrid``)."""
     pos, radius = p.pos, p.radius
     xi, yi, zi, ri = pos[i, 0], pos[i, 1], pos[i, 2], radius[i]
     cx = _cell_coord(xi, lo[0], inv_h, nc[0])
     cy = _cell_coord(yi, lo[1], inv_h, nc[1])
     cz = _cell_coord(zi, lo[2], inv_h, nc[2])
     count = 0
+    y0, y1 = max(cy - 1, 0), min(cy + 2, nc[1])
+    z0, z1 = max(cz - 1, 0), min(cz + 2, nc[2])
     for ax in range(max(cx - 1, 0), min(cx + 2, nc[0])):
-        for ay in range(max(cy - 1, 0), min(cy + 2, nc[1])):
-            for az in range(max(cz - 1, 0), min(cz + 2, nc[2])):
-                c = (ax * nc[1] + ay) * nc[2] + az
-                for s in range(start[c], start[c + 1]):
-                    j = items[s]
-                    if j == i:
-                        continue
-                    dx, dy, dz = pos[j, 0] - xi, pos[j, 1] - yi, pos[j, 2] - zi
-                    cut = ri + radius[j] + skin
-                    if dx * dx + dy * dy + dz * dz < cut * cut:
-                        if k >= 0 and count < limit:
-                            out[k + count] = j
-                        count += 1
+        if nc[2] == 1:                   # flat z: the y-neighbours are one run
+            c0 = ax * nc[1] + y0
+            count = _scan_block(i, xi, yi, zi, ri, start[c0], start[c0 + (y1 - y0)], items, near, skin, out, k,
+                                limit, count)
+        else:
+            for ay in range(y0, y1):
+                c0 = (ax * nc[1] + ay) * nc[2] + z0
+                count = _scan_block(i, xi, yi, zi, ri, start[c0], start[c0 + (z1 - z0)], items, near, skin, out,
+                                    k, limit, count)
     return count
 
 
@@ -158,10 +184,49 @@ def _scan_walls(i, p, walls, box, skin, out, k, near):
     return count, bits
 
 
+@njit_inline
+def _sort_row(index, a, b):
+    """Sort index[a:b] in place (insertion sort: a row is a few to a few tens of entries).
+    Lists in index order make the run independent of the cell grid (its cell size and its
+    visiting order), so the grid is free to be chosen for speed; and a row's search for an
+    index can stop at the first larger one."""
+    for s in range(a + 1, b):
+        v = index[s]
+        t = s - 1
+        while t >= a and index[t] > v:
+            index[t + 1] = index[t]
+            t -= 1
+        index[t + 1] = v
+
+
+@njit_inline
+def _carry_history(i, index, offsets, history, old):
+    """The tangential history of i's contacts that persist, from the old list to the new
+    (both in index order: one merge, the old row's length and the new's; an old row out of
+    order, as no build writes now, is searched entry by entry)."""
+    a, b = old.offsets[i], old.offsets[i + 1]
+    ordered = True
+    for t in range(a + 1, b):
+        if old.index[t] < old.index[t - 1]:
+            ordered = False
+            break
+    t = a
+    for s in range(offsets[i], offsets[i + 1]):
+        j = index[s]
+        if not ordered:
+            t = a
+        while t < b and (old.index[t] < j if ordered else old.index[t] != j):
+            t += 1
+        if t < b and old.index[t] == j:
+            history[s, 0] = old.history[t, 0]
+            history[s, 1] = old.history[t, 1]
+            history[s, 2] = old.history[t, 2]
+
+
 @njit_parallel
 def _build(p, old, lo, inv_h, nc, skin, walls):
     n = p.pos.shape[0]
-    start, items = bin_particles(p.pos, p.active, lo, inv_h, nc)
+    start, items, near = bin_particles(p.pos, p.radius, p.active, lo, inv_h, nc)
     counts = np.zeros(n + 1, np.int64)
     dummy = np.zeros(1, np.int64)
     # one scan: each particle's neighbours kept in a row of `cap` (the last build's longest list
@@ -174,7 +239,7 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
     rows = np.empty(n * cap, np.int32)
     for i in prange(n):
         if p.mobile[i] and p.active[i]:
-            counts[i + 1] = _scan_cells(i, p, start, items, lo, inv_h, nc, skin, rows, i * cap, cap)
+            counts[i + 1] = _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, rows, i * cap, cap)
     for i in range(n):
         counts[i + 1] += counts[i]
     offsets = counts
@@ -187,16 +252,9 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
                 for q in range(m):
                     index[offsets[i] + q] = rows[i * cap + q]
             else:
-                _scan_cells(i, p, start, items, lo, inv_h, nc, skin, index, offsets[i], m)
-            # carry the tangential history of contacts that persist
-            for s in range(offsets[i], offsets[i + 1]):
-                j = index[s]
-                for t in range(old.offsets[i], old.offsets[i + 1]):
-                    if old.index[t] == j:
-                        history[s, 0] = old.history[t, 0]
-                        history[s, 1] = old.history[t, 1]
-                        history[s, 2] = old.history[t, 2]
-                        break
+                _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, index, offsets[i], m)
+            _sort_row(index, offsets[i], offsets[i + 1])
+            _carry_history(i, index, offsets, history, old)
     # each entry's mirror: j's entry for i (both lists exist: the cut-off is symmetric), found
     # from the lower index and written to both entries (each pair by one i: no two write one
     # entry); searching from both sides was ~1.1 of settle-box's ~6 ms build
@@ -207,9 +265,10 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
             if j < i:
                 continue
             for t in range(offsets[j], offsets[j + 1]):
-                if index[t] == i:
-                    mirror[s] = t
-                    mirror[t] = s
+                if index[t] >= i:            # j's row is in index order: i is here or nowhere
+                    if index[t] == i:
+                        mirror[s] = t
+                        mirror[t] = s
                     break
     # the entries each particle evaluates: against a fixed particle, or one of higher index
     own_offsets = np.zeros(n + 1, np.int64)
@@ -255,11 +314,15 @@ class CellGrid:
         self.size = 2.0 * r_max + self.skin
         extent = self.upper - self.lower
         # A few particles in a large domain would make a huge, empty grid:
-        # cap the cell count at ~8 per particle by enlarging the cells (any
-        # size >= the cut-off is correct; larger only costs more distance checks,
-        # but smaller costs more empty cells: 16 per particle, the 2D hopper's own
-        # 6.5 mm cut-off instead of 10 mm cells, made its run 20 % slower).
-        max_cells = max(1000, 8 * n_particles)
+        # cap the cell count at ~32 per particle by enlarging the cells (any
+        # size >= the cut-off is correct, and the lists are the same: ``_sort_row``;
+        # larger only costs more distance checks, smaller more empty cells).  Measured
+        # on the settled packs (2026-12-21, one process, 7 alternations): hopper-3d's
+        # 7,140 beads 10.2 mm cells (the cap of 8 per particle before) 8.9 ms a build,
+        # 6.5 mm (its own cut-off, 32 per particle) 7.1 ms; the 2D hopper's the same
+        # at either (~240 us; before the scan read runs of cells, its 6.5 mm cells made
+        # its run 20 % slower).
+        max_cells = max(1000, 32 * n_particles)
         while True:
             self.shape = np.maximum(1, np.floor(extent / self.size).astype(np.int64))
             if np.prod(self.shape.astype(float)) <= max_cells:
