@@ -317,7 +317,7 @@ class CellGrid:
         # cap the cell count at ~32 per particle by enlarging the cells (any
         # size >= the cut-off is correct, and the lists are the same: ``_sort_row``;
         # larger only costs more distance checks, smaller more empty cells).  Measured
-        # on the settled packs (2026-12-21, one process, 7 alternations): hopper-3d's
+        # on the settled packs (2026-12-20, one process, 7 alternations): hopper-3d's
         # 7,140 beads 10.2 mm cells (the cap of 8 per particle before) 8.9 ms a build,
         # 6.5 mm (its own cut-off, 32 per particle) 7.1 ms; the 2D hopper's the same
         # at either (~240 us; before the scan read runs of cells, its 6.5 mm cells made

@@ -6,9 +6,9 @@ end time or the outputs.  So the bed is kept (``~/.cache/dumpflow/settled/<key>.
 ``$XDG_CACHE_HOME`` when set), and a later run whose DEM is built to the same state, by the
 same code, for the same stage, pours the kept state into its model instead of settling
 again: the same bed to the bit, and so the same run after it (tests/test_settled.py).
-Measured 2026-12-21 on the 2-core machine: the 2D hopper's settle stage is 15,252 DEM steps,
-~1.5 s of its ~6 s run; hopper-3d's 12,546 steps, ~17 s of ~100 s.  A sweep over the water,
-the drag or the end time settles each bed once.
+Measured 2026-12-20 on the 2-core machine: the 2D hopper's settle stage is 15,252 DEM steps,
+1.3-1.5 s of its 6-8 s run, 0.014 s to pour in; hopper-3d's 12,546 steps, 17-20 s of 88 s,
+0.03 s to pour in.  A sweep over the water, the drag or the end time settles each bed once.
 
 The key, SHA-256 of:
 
