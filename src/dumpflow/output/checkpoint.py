@@ -49,6 +49,13 @@ def _is_namedtuple(x) -> bool:
     return isinstance(x, tuple) and hasattr(x, "_fields")
 
 
+def is_parameters(x) -> bool:
+    """Whether ``x`` is parameters a run rebuilds from the case (a pydantic model, a frozen
+    dataclass, a slice): the state tree skips it."""
+    return hasattr(x, "model_dump") or isinstance(x, slice) or (
+        dataclasses.is_dataclass(x) and x.__dataclass_params__.frozen)
+
+
 def state_tree(obj, arrays: dict, path: str = "s", _open=None):
     """The JSON tree of ``obj``'s state; its arrays go into ``arrays`` under their path.
     Parameter objects (pydantic models) and slices are rebuilt from the case: skipped."""
@@ -81,8 +88,7 @@ def _tree(obj, arrays, path, _open):
         return {"$n": [sub(v, f"{path}.{f}") for f, v in zip(obj._fields, obj)]}
     if isinstance(obj, (list, tuple)):
         return {"$l" if isinstance(obj, list) else "$t": [sub(v, f"{path}[{i}]") for i, v in enumerate(obj)]}
-    if hasattr(obj, "model_dump") or isinstance(obj, slice) or (
-            dataclasses.is_dataclass(obj) and obj.__dataclass_params__.frozen):
+    if is_parameters(obj):
         return {"$skip": type(obj).__name__}           # parameters: rebuilt from the case
     if hasattr(obj, "__dict__"):
         # an object with work in flight (the markers' background step) names its state itself

@@ -111,9 +111,9 @@ def _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, out, k, limit):
     the first ``limit`` of them into out from k.  Cells adjacent along the last axis with
     more than one cell (z in 3D, y in 2D) are one run of the cell sort, scanned as one
     block: 9 blocks (2D: 3) instead of 27 cells, the same particles in the same order; and
-    the block is read from ``near``, contiguous, not from the particles' arrays.  Alone
+    the block is read from ``near``, contiguous, not from the particles' arrays.  Measured,
     this was worth little (hopper-3d's settled pack, 7,140 beads, one process: 9.3 -> 8.6 ms
-    a build, within the noise); it is what lets small cells cost little (``CellGrid``)."""
+    a build, within the noise); kept as it is no slower and gives the same lists."""
     pos, radius = p.pos, p.radius
     xi, yi, zi, ri = pos[i, 0], pos[i, 1], pos[i, 2], radius[i]
     cx = _cell_coord(xi, lo[0], inv_h, nc[0])
@@ -320,8 +320,8 @@ class CellGrid:
         # on the settled packs (2026-12-20, one process, 7 alternations): hopper-3d's
         # 7,140 beads 10.2 mm cells (the cap of 8 per particle before) 8.9 ms a build,
         # 6.5 mm (its own cut-off, 32 per particle) 7.1 ms; the 2D hopper's the same
-        # at either (~240 us; before the scan read runs of cells, its 6.5 mm cells made
-        # its run 20 % slower).
+        # at either (~240 us; an older build, whose scan visited cell by cell, had made
+        # its run 20 % slower with 6.5 mm cells: not measured again without the runs).
         max_cells = max(1000, 32 * n_particles)
         while True:
             self.shape = np.maximum(1, np.floor(extent / self.size).astype(np.int64))

@@ -57,8 +57,7 @@ def folder() -> Path | None:
 def _skipped(obj) -> dict:
     """The repr of each parameter object among ``obj``'s attributes (and in its lists): what
     ``state_tree`` leaves out because a run rebuilds it from the case."""
-    def param(v):
-        return hasattr(v, "model_dump") or (dataclasses.is_dataclass(v) and v.__dataclass_params__.frozen)
+    param = checkpoint.is_parameters
     out = {}
     for k, v in vars(obj).items():
         if param(v):
