@@ -72,3 +72,42 @@ def test_jobs_beside_a_busy_worker_are_drawn_here_and_an_idle_worker_ends_at_onc
     with pytest.raises(ProcessLookupError):
         os.kill(again, 0)
     assert not worker.stop()                         # none left to end
+
+
+UNGUARDED = """\
+import os, sys
+open(sys.argv[1], "a").write("imported\\n")
+from dumpflow.plotting import worker
+jobs = worker.FigureJobs()
+jobs.submit(os.getpid, start_worker=True)
+print(jobs.wait()[0] != os.getpid())
+worker.stop()
+"""
+
+
+def test_a_script_without_a_main_guard_is_not_run_again_in_the_worker(tmp_path):
+    """``spawn`` imports the caller's script in the worker; an unguarded script that runs a case
+    would run it twice (the worker broke, the script's lines ran twice, before the fix)."""
+    import subprocess
+    import sys
+    script, mark = tmp_path / "unguarded.py", tmp_path / "mark.txt"
+    script.write_text(UNGUARDED)
+    r = subprocess.run([sys.executable, str(script), str(mark)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split() == ["True"]
+    assert mark.read_text() == "imported\n"
+
+
+def test_the_worker_starts_at_a_run_start_only_beside_an_idle_core(monkeypatch):
+    from dumpflow.plotting import worker
+    worker.stop()
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
+    monkeypatch.setattr(worker, "_runnable_now", lambda: 2)     # this process and one other: no core idles
+    assert not worker.start_beside(1) and worker._pool is None
+    monkeypatch.setattr(worker, "_runnable_now", lambda: 1)     # only this process
+    assert not worker.start_beside(2) and worker._pool is None  # its two threads take both cores
+    assert worker.start_beside(1) and worker._pool is not None
+    jobs = FigureJobs()
+    jobs.submit(os.getpid)                                      # later jobs go to the started worker
+    assert jobs.wait()[0] != os.getpid()
+    assert worker.stop()

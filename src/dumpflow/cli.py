@@ -344,6 +344,12 @@ def _print_cost(d) -> int:
     return 0
 
 
+EARLY_WORKER_S = 0.5
+"""A run estimated to take at least this [s] starts its figures' process at once where a core is
+spare (``plotting.worker.start_beside``): that process is ready ~1 s after it starts; a shorter run
+would wait for it at its end, not gain."""
+
+
 def _cmd_run(args) -> int:
     from .case import build_model, load_case
     from .case.build import build_simulation
@@ -378,6 +384,14 @@ def _cmd_run(args) -> int:
     from .case.estimates import derived_numbers, refuse_if_too_big
     cost = derived_numbers(case)
     refuse_if_too_big(cost)
+    if case.output.figures and cost["run_time_estimate_s"] >= EARLY_WORKER_S:
+        # the figures' process imports matplotlib on a spare core while the kernels load and the
+        # run goes on: dam-break-obstacle's command 3.47 -> 3.07 s (its one figure drawn there,
+        # six alternated pairs, every pair faster; the 2D hopper, which started it after 1 s of
+        # run, within the noise)
+        from ._numba import threads_for
+        from .plotting.worker import start_beside
+        start_beside(threads_for(max(cost.get("fluid_cells", 0), cost.get("mobile_particles", 0))))
     model = build_model(case)
     if case.particles is not None:
         dem = model.dem

@@ -23,7 +23,9 @@ outside its run went 5.3 -> 3.5 s (2026-12-20, four alternated pairs, 2 cores).
 from __future__ import annotations
 
 import multiprocessing as mp
+import sys
 from concurrent.futures import Future, ProcessPoolExecutor
+from contextlib import contextmanager
 
 _pool: ProcessPoolExecutor | None = None
 _pending: set[Future] = set()       # the worker's jobs, of every FigureJobs, until done
@@ -40,8 +42,36 @@ def _ignore_sigint() -> None:
 
 
 def _warm() -> None:
-    from . import dump, figures  # noqa: F401  (imports matplotlib before the first figure is due)
-    figures._pyplot()
+    """Import matplotlib and draw once (fonts, text layout, mathtext) before the first figure is due:
+    a fresh process's first figure took ~0.2 s to save, a later one ~0.05-0.1 s."""
+    import io
+    from . import dump, figures  # noqa: F401
+    plt = figures._pyplot()
+    fig, ax = plt.subplots(figsize=(2, 2))
+    ax.plot([0.0, 1.0], [0.0, 1.0], "ks", label="x")
+    ax.set(xlabel="t (2 g / a)$^{1/2}$ [-]", title="warm")
+    ax.legend()
+    fig.set_layout_engine("tight")
+    fig.savefig(io.BytesIO(), format="png", dpi=50)
+    plt.close(fig)
+
+
+@contextmanager
+def _main_not_imported():
+    """While the worker starts: ``spawn`` would import the caller's script again in it as
+    ``__mp_main__``, and a script without an ``if __name__ == "__main__"`` guard (``import
+    dumpflow; dumpflow.run("hopper")``) would run its whole simulation a second time there
+    (seen: the hopper run again in the worker, stopped only by the run folder's lock).  The
+    worker runs only dumpflow's functions, so it needs nothing of the script: its path is
+    hidden from ``spawn`` for the moment the process is started."""
+    main = sys.modules.get("__main__")
+    script = vars(main) if main is not None and getattr(main, "__spec__", None) is None else {}
+    path = script.pop("__file__", None)
+    try:
+        yield
+    finally:
+        if path is not None:
+            script["__file__"] = path
 
 
 def _executor(start: bool) -> ProcessPoolExecutor | None:
@@ -51,10 +81,40 @@ def _executor(start: bool) -> ProcessPoolExecutor | None:
         try:
             _pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn"),
                                         initializer=_ignore_sigint)
-            _pool.submit(_warm)
+            with _main_not_imported():
+                _pool.submit(_warm)               # the process starts here
         except (OSError, RuntimeError):
             _pool = None
     return _pool
+
+
+def _runnable_now() -> int | None:
+    """Tasks the kernel is running or has ready to run now, this one included (the fourth field
+    of /proc/loadavg, sampled: the one-minute load average still counts a run that just ended)."""
+    try:
+        with open("/proc/loadavg") as f:
+            return int(f.read().split()[3].split("/")[0])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def start_beside(threads: int) -> bool:
+    """Start the worker now, at a run's start, where a core would idle beside a run of ``threads``
+    threads: it then imports matplotlib while the run goes on, and the figures at the run's end are
+    drawn there by a warm process instead of here after a ~0.3-0.4 s import of matplotlib (the run
+    chooses when to call this: ``cli``).  On a machine where every core is taken (a busy process
+    beside, the test suite's workers) nothing is started: the import would take CPU from the run.
+    True when the worker runs (started now or before)."""
+    import os
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:
+        cores = os.cpu_count() or 1
+    if _pool is None:
+        busy = _runnable_now()
+        if busy is None or busy + max(threads, 1) - 1 >= cores:
+            return False
+    return _executor(True) is not None
 
 
 class FigureJobs:
