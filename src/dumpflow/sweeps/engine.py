@@ -11,7 +11,12 @@ running scheduler (``--scheduler tcp://HOST:PORT``).
   that holds another sweep (another fingerprint) or a single run is refused, nothing run.
 * **Failures** are records, not exceptions: a member that fails is reported with its message.
 * **Ctrl-C** cancels what has not finished, closes the cluster and leaves every finished member
-  (and the table of them) intact; the same command continues.
+  (and the table of them) intact; the same command continues.  A local cluster's workers are
+  ended at once (SIGKILL: the members they were running are unfinished, run again by the next
+  command, their files each complete or absent as after any kill): closing the cluster waited
+  ~4 s for a running member's worker before it ended it anyway (3 members of settle-slab,
+  Ctrl-C to exit 4.6 s; a sleeping task 4.1 s -> 0.85 s).  An external scheduler's workers are
+  not ours: they are only told to cancel.
 """
 from __future__ import annotations
 
@@ -133,6 +138,10 @@ def run_plan(plan: Plan, out: Path, scheduler: str | None = None, workers: int |
                     e.outcome = outcome
                     outcome.wall_time_s = time.perf_counter() - start
                     raise
+    except SweepInterrupted:
+        if conn is not None:
+            conn.end_workers()
+        raise
     finally:
         if conn is not None:
             conn.close()
@@ -147,6 +156,16 @@ class _Connection:
     workers: int            # members that can run at once (worker threads)
     threads: int            # Numba threads per member
     where: str
+    pids: tuple = ()        # the local cluster's worker processes (none for an external scheduler)
+
+    def end_workers(self) -> None:
+        """End the local cluster's workers now (an interrupt: what they run is abandoned)."""
+        import signal
+        for pid in self.pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:                       # ended already
+                pass
 
     def close(self) -> None:
         self.client.close()
@@ -189,7 +208,9 @@ def _connect(scheduler: str | None, workers: int | None, n_todo: int, timeout: f
     finally:
         if old is not None:
             signal.signal(signal.SIGINT, old)
-    return _Connection(Client(cluster), cluster, n, threads, f"local cluster of {n} worker{'s' * (n > 1)}")
+    client = Client(cluster)
+    pids = tuple(client.run(os.getpid).values())      # the worker processes this cluster started
+    return _Connection(client, cluster, n, threads, f"local cluster of {n} worker{'s' * (n > 1)}", pids)
 
 
 def _run_on_dask(plan, todo, out, conn: _Connection, outcome, progress, on_record) -> None:
