@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from dumpflow.case.loading import builtin_cases
+from dumpflow.cli import main
 
 from .test_cli import run_cli
 
@@ -32,10 +33,13 @@ VALUES = st.one_of(st.integers(-10, 10).map(str), st.floats(-1e3, 1e3, allow_nan
                                     "[{type=\"box\"}]", "\"open\"", "{\"+y\"=\"wall\"}", ""]))
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(key=st.sampled_from(KEYS), value=VALUES)
-def test_fuzzed_overrides_get_a_message_not_a_traceback(key, value):
-    code, out, err = run_cli(["check", "dam-break", "--set", f"{key}={value}"])
+def test_fuzzed_overrides_get_a_message_not_a_traceback(key, value, capsys):
+    # in this process (main is the command less its exit): an exception that escapes it fails
+    # the test as a traceback would; 50 examples in ~2 s where 25 subprocesses took ~18 s
+    code = main(["check", "dam-break", "--set", f"{key}={value}"])
+    err = capsys.readouterr().err
     assert code in (0, 2), err
     assert "Traceback" not in err
     if code == 2:
