@@ -18,7 +18,8 @@ Rows (each figure measured in this job, on this machine; a peer beside us in the
   3.8 with contacts that never pull (``benchmarks/bench_settle.py``, ``../shared/peers``):
   particle-steps/s ratio >= 1.5 and >= 2, and the settled bed (h99, solid fraction) beside it.
 * ``dam-break-obstacle``: whole command against interFoam's own process on the tutorial
-  (``benchmarks/bench_dambreak.py``): ratio >= 4.
+  (``benchmarks/bench_dambreak.py``), the fastest of three runs of each: ratio >= 4; and beside
+  one busy process: slowdown <= 2.2x.
 * ``--suite``: the default test suite on 2 cores, quiet and beside one CPU-bound process: <= 3 min.
 
 It asserts nothing: the machine is shared, the numbers mean something only on a quiet one
@@ -194,13 +195,21 @@ def settle_rows(rows, work, args):
 
 def dam_break_rows(rows, work, args):
     import bench_dambreak as bd
-    ours = bd.run_dumpflow(work / "dam-break-obstacle")
+    # the fastest of three for each code, as bench_dambreak does: one run each moved the ratio by
+    # ~0.3 between jobs (a 3 s command is one busy second away from another ratio)
+    ours = min((bd.run_dumpflow(work / f"dam-break-obstacle-{i}") for i in range(3)), key=lambda r: r["wall_s"])
+    if not args.no_load:
+        with Busy():
+            loaded = bd.run_dumpflow(work / "dam-break-obstacle-loaded")
+        row(rows, "dam-break-obstacle", "whole command beside one busy process", f"{loaded['wall_s']:.2f} s", "",
+            f"{loaded['wall_s'] / ours['wall_s']:.2f}x slower", "<= 2.2x", loaded["wall_s"] / ours["wall_s"] <= 2.2)
     if args.no_peer:
         row(rows, "dam-break-obstacle", "whole command", f"{ours['wall_s']:.2f} s", "interFoam not run", "",
             ">= 4x", False)
     else:
         try:
-            peer = bd.run_interfoam("damBreak-bench", work / "peers")
+            peer = min((bd.run_interfoam(f"damBreak-bench-{i}", work / "peers") for i in range(3)),
+                       key=lambda r: r["wall_s"])
         except SystemExit as e:           # not installed, or its tutorial missing: say so, keep the table
             print(e, file=sys.stderr)
             row(rows, "dam-break-obstacle", "whole command", f"{ours['wall_s']:.2f} s",
