@@ -85,14 +85,17 @@ worker.stop()
 """
 
 
-def test_a_script_without_a_main_guard_is_not_run_again_in_the_worker(tmp_path):
-    """``spawn`` imports the caller's script in the worker; an unguarded script that runs a case
-    would run it twice (the worker broke, the script's lines ran twice, before the fix)."""
+@pytest.mark.parametrize("how", ["script", "module"])
+def test_a_script_without_a_main_guard_is_not_run_again_in_the_worker(tmp_path, how):
+    """``spawn`` imports the caller's script (``python x.py``) or module (``python -m x``) in the
+    worker; an unguarded one that runs a case would run it twice (the worker broke, the
+    script's lines ran twice, before the fix)."""
     import subprocess
     import sys
     script, mark = tmp_path / "unguarded.py", tmp_path / "mark.txt"
     script.write_text(UNGUARDED)
-    r = subprocess.run([sys.executable, str(script), str(mark)], capture_output=True, text=True, timeout=120)
+    what = [str(script)] if how == "script" else ["-m", "unguarded"]
+    r = subprocess.run([sys.executable, *what, str(mark)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stdout.split() == ["True"]
     assert mark.read_text() == "imported\n"

@@ -58,20 +58,22 @@ def _warm() -> None:
 
 @contextmanager
 def _main_not_imported():
-    """While the worker starts: ``spawn`` would import the caller's script again in it as
-    ``__mp_main__``, and a script without an ``if __name__ == "__main__"`` guard (``import
-    dumpflow; dumpflow.run("hopper")``) would run its whole simulation a second time there
-    (seen: the hopper run again in the worker, stopped only by the run folder's lock).  The
-    worker runs only dumpflow's functions, so it needs nothing of the script: its path is
-    hidden from ``spawn`` for the moment the process is started."""
+    """While the worker starts: ``spawn`` would import the caller's script (or a module run
+    with ``python -m``) again in it as ``__mp_main__``, and one without an ``if __name__ ==
+    "__main__"`` guard (``import dumpflow; dumpflow.run("hopper")``) would run its whole
+    simulation a second time there (seen: the hopper run again in the worker, stopped only by
+    the run folder's lock).  The worker runs only dumpflow's functions, so it needs nothing
+    of the caller's: its path and name are hidden from ``spawn`` for the moment the process is
+    started."""
     main = sys.modules.get("__main__")
-    script = vars(main) if main is not None and getattr(main, "__spec__", None) is None else {}
-    path = script.pop("__file__", None)
+    names = vars(main) if main is not None else {}
+    # spawn imports a module run with -m by its name (its __spec__), a script by its path
+    hidden = {k: names[k] for k in ("__spec__", "__file__") if names.get(k) is not None}
+    names.update(dict.fromkeys(hidden))
     try:
         yield
     finally:
-        if path is not None:
-            script["__file__"] = path
+        names.update(hidden)
 
 
 def _executor(start: bool) -> ProcessPoolExecutor | None:
