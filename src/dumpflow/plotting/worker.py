@@ -6,9 +6,10 @@ figures were ~3 s after a ~7 s run on one core while the second core idled.  A p
 not a thread: a thread drawing would hold the GIL the model's thread needs back after
 each compiled kernel.
 
-One worker process per Python process, started on first use by ``spawn`` (not ``fork``:
-the model's OpenMP and marker threads do not survive a fork) and kept for later runs of
-the same process (the test suite, the API).  It ignores SIGINT: a terminal's Ctrl-C
+One worker process per Python process, started by ``spawn`` (not ``fork``:
+the model's OpenMP and marker threads do not survive a fork) with the run where a core
+would idle beside it (``start_beside``), else once the run has taken a second, and kept for
+later runs of the same process (the test suite, the API).  It ignores SIGINT: a terminal's Ctrl-C
 reaches the whole process group, and the run decides what an interrupt means.  Where a
 process cannot start one (a daemonic process, such as a Dask worker running a sweep
 member) the figures are drawn in the calling process, as before.
@@ -23,6 +24,7 @@ outside its run went 5.3 -> 3.5 s (2026-12-20, four alternated pairs, 2 cores).
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import sys
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
@@ -107,7 +109,6 @@ def start_beside(threads: int) -> bool:
     chooses when to call this: ``cli``).  On a machine where every core is taken (a busy process
     beside, the test suite's workers) nothing is started: the import would take CPU from the run.
     True when the worker runs (started now or before)."""
-    import os
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:
@@ -173,7 +174,6 @@ def stop() -> bool:
     ended = False
     if not _busy():
         try:
-            import os
             import signal
             os.kill(pool.submit(os.getpid).result(timeout=10), signal.SIGTERM)
             ended = True
