@@ -346,8 +346,9 @@ def _print_cost(d) -> int:
 
 EARLY_WORKER_S = 0.5
 """A run estimated to take at least this [s] starts its figures' process at once where a core is
-spare (``plotting.worker.start_beside``): that process is ready ~1 s after it starts; a shorter run
-would wait for it at its end, not gain."""
+spare (``plotting.worker.start_beside``): that process is ready 1.1-1.3 s after it starts (its
+imports and a throw-away figure, measured), while this one imports nothing more and builds the
+model (~0.6 s for the hopper) before the run; a shorter run would wait for it at its end."""
 
 
 def _cmd_run(args) -> int:
