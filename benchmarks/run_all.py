@@ -16,7 +16,8 @@ Rows (each figure measured in this job, on this machine; a peer beside us in the
 * ``hopper-3d``, 1 s: run time <= 30 s (``--quick``: 0.2 s simulated, scaled).
 * ``settle-box`` (6,100 beads) and ``settle-slab`` (660), 1 s, one core each, against LIGGGHTS
   3.8 with contacts that never pull (``benchmarks/bench_settle.py``, ``../shared/peers``):
-  particle-steps/s ratio >= 1.5 and >= 2, and the settled bed (h99, solid fraction) beside it.
+  particle-steps/s ratio >= 1.5 and >= 2 (settle-slab the faster of three runs of each), and the
+  settled bed (h99, solid fraction) beside it.
 * ``dam-break-obstacle``: whole command against interFoam's own process on the tutorial
   (``benchmarks/bench_dambreak.py``), the fastest of three runs of each: ratio >= 4; and beside
   one busy process: slowdown <= 2.2x.
@@ -170,8 +171,15 @@ def settle_rows(rows, work, args):
     import bench_settle as bs
     end = 0.2 if args.quick else 1.0
     for case, target in (("settle-box", 1.5), ("settle-slab", 2.0)):
-        ours = bs.run_dumpflow(case, end, work / case)
-        peer = None if args.no_peer else bs.run_liggghts(case, end, "on", work / "peers")
+        # settle-slab's runs are seconds long: the faster of three for each code (its ratio was
+        # 1.36, 1.60, 1.34 in three jobs of one day with one run each); settle-box's LIGGGHTS run
+        # is ~2 min, once
+        n = 3 if case == "settle-slab" else 1
+        ours = max((bs.run_dumpflow(case, end, work / f"{case}-{i}") for i in range(n)), key=lambda r: r["rate"])
+        peer = None
+        if not args.no_peer:
+            peers = [bs.run_liggghts(case, end, "on", work / f"peers-{i}") for i in range(n)]
+            peer = max((p for p in peers if p is not None), key=lambda r: r["rate"], default=None)
         if peer is None:
             row(rows, f"{case} ({end:g} s)", "particle-steps/s, one core", f"{ours['rate']:.3g}",
                 "LIGGGHTS not run", "", f">= {target}x", False)
