@@ -37,7 +37,7 @@ VALUES = st.one_of(st.integers(-10, 10).map(str), st.floats(-1e3, 1e3, allow_nan
 @given(key=st.sampled_from(KEYS), value=VALUES)
 def test_fuzzed_overrides_get_a_message_not_a_traceback(key, value, capsys):
     # in this process (main is the command less its exit): an exception that escapes it fails
-    # the test as a traceback would; 50 examples in ~2 s where 25 subprocesses took ~18 s
+    # the test as a traceback would; 50 examples in ~0.6 s where 25 subprocesses took 16-19 s
     code = main(["check", "dam-break", "--set", f"{key}={value}"])
     err = capsys.readouterr().err
     assert code in (0, 2), err
