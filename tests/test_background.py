@@ -114,3 +114,22 @@ def test_the_worker_starts_at_a_run_start_only_beside_an_idle_core(monkeypatch):
     jobs.submit(os.getpid)                                      # later jobs go to the started worker
     assert jobs.wait()[0] != os.getpid()
     assert worker.stop()
+
+
+def _long_warm_up():
+    import time
+    time.sleep(20.0)
+
+
+def test_a_worker_still_starting_is_ended_at_once(monkeypatch):
+    """A run refused after its worker was started (particles that do not fit): the worker is
+    ended while it still imports, not after its warm-up (before, the PID was asked of a job
+    queued behind it: here that wait timed out and stop said it had not ended it at once)."""
+    from dumpflow.plotting import worker
+    worker.stop()
+    monkeypatch.setattr(worker, "_warm", _long_warm_up)        # a warm-up that outlasts the test's wait
+    pool = worker._executor(True)
+    (pid,) = list(pool._processes)
+    assert worker.stop()
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)

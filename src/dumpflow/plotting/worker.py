@@ -166,16 +166,27 @@ def stop() -> bool:
     """End the worker: at once when it has no job left (its Python's teardown, matplotlib's
     included, is ~0.4-0.6 s at the end of every command that drew figures, and it holds no
     state: every file it wrote is complete, each written atomically), else after its jobs.
-    True when it was ended at once."""
+    True when it was ended at once.
+
+    A worker still starting (importing, its warm-up figure: no job of a run) is ended too,
+    without waiting for it: a run refused after the worker was started with it (particles
+    that do not fit, found while the model is built) exited ~0.5-0.8 s later than before,
+    waiting for a job queued behind the warm-up to learn the worker's PID.  The PIDs come
+    from the executor's ``_processes`` (CPython's, not a public attribute; without it, the
+    wait as before)."""
     global _pool
     pool, _pool = _pool, None
     if pool is None:
         return False
     ended = False
     if not _busy():
+        import signal
         try:
-            import signal
-            os.kill(pool.submit(os.getpid).result(timeout=10), signal.SIGTERM)
+            pids = [int(pid) for pid in dict(getattr(pool, "_processes", None) or {})]
+            if not pids:
+                pids = [pool.submit(os.getpid).result(timeout=10)]
+            for pid in pids:
+                os.kill(pid, signal.SIGTERM)
             ended = True
         except Exception:                             # gone already, or not answering: shut it down below
             pass
