@@ -140,6 +140,14 @@ def request_threads(n: int | None) -> None:
     _requested = n
 
 
+def cores() -> int:
+    """The cores this process may run on (its CPU affinity; the machine's count where there is none)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:                      # not Linux
+        return os.cpu_count() or 1
+
+
 def threads_for(items: int) -> int:
     """Threads for a parallel loop over ``items``: the user's count if given, else one per
     MIN_ITEMS_PER_THREAD; never more than NUMBA_NUM_THREADS."""

@@ -109,13 +109,10 @@ def start_beside(threads: int) -> bool:
     chooses when to call this: ``cli``).  On a machine where every core is taken (a busy process
     beside, the test suite's workers) nothing is started: the import would take CPU from the run.
     True when the worker runs (started now or before)."""
-    try:
-        cores = len(os.sched_getaffinity(0))
-    except AttributeError:
-        cores = os.cpu_count() or 1
+    from .._numba import cores
     if _pool is None:
         busy = _runnable_now()
-        if busy is None or busy + max(threads, 1) - 1 >= cores:
+        if busy is None or busy + max(threads, 1) - 1 >= cores():
             return False
     return _executor(True) is not None
 

@@ -26,6 +26,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .._numba import cores
 from .._version import __version__
 from ..errors import DumpflowError
 from ..output.files import write_json, write_toml
@@ -52,13 +53,6 @@ class Outcome:
     @property
     def failed(self) -> list[dict]:
         return [r for r in self.records.values() if r["status"] != "completed"]
-
-
-def cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:                      # not Linux
-        return os.cpu_count() or 1
 
 
 def check_folder(plan: Plan, out: Path, force: bool) -> None:
