@@ -32,9 +32,12 @@ def axis_weights(coords, x):
         return 0, 0, 0.0
     if x >= coords[n - 1]:
         return n - 1, n - 1, 0.0
-    i = np.searchsorted(coords, x) - 1
-    if i < 0:
-        i = 0
+    # the node a uniform spacing gives, kept when it is the search's (as in ``_cell_of``)
+    i = int((x - coords[0]) * ((n - 1) / (coords[n - 1] - coords[0])))
+    if not (0 <= i < n - 1 and coords[i] < x <= coords[i + 1]):
+        i = np.searchsorted(coords, x) - 1
+        if i < 0:
+            i = 0
     w = (x - coords[i]) / (coords[i + 1] - coords[i])
     return i, i + 1, w
 
@@ -46,9 +49,19 @@ def _cell_of(f, x):
     A binary search without branches (each halving's step is a product, not a jump: the
     branch was as random as the point): with the interpolation inlined into its callers
     (``njit_inline``: an array argument of a call is a reference count up and down), the
-    hopper's 38,000 markers 10.9 -> 9.4 ms a step inlined, 8.5 ms without the branch."""
+    hopper's 38,000 markers 10.9 -> 9.4 ms a step inlined, 8.5 ms without the branch.
+
+    First the cell a uniform grid would put x in, kept when it holds x (always on a uniform
+    grid, to the bit the search's cell; most cells of a gently stretched one): the markers'
+    search was most of their step (the 2D hopper's 38,000 on its 90 x 30 cells, one step alone:
+    6.96 -> 4.13 ms; its run with markers 5.4-6.0 -> 4.3-5.0 s, three alternated pairs; the
+    same markers and fluid to the bit)."""
+    n = len(f) - 1
+    guess = int((x - f[0]) * (n / (f[n] - f[0])))
+    if 0 <= guess < n and f[guess] <= x < f[guess + 1]:
+        return guess
     base = 0
-    length = len(f) - 1
+    length = n
     while length > 1:
         half = length >> 1
         base += half * (f[base + half] <= x)
