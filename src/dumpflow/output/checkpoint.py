@@ -149,6 +149,19 @@ def pack(state, header: dict) -> bytes:
     arrays' names and checksum); a checkpoint and a kept settled bed (``simulation.settled``)."""
     arrays: dict = {}
     tree = state_tree(state, arrays)
+    return pack_tree(tree, arrays, header)
+
+
+def taken(state) -> tuple[dict, dict]:
+    """(state tree, copies of its arrays) of ``state`` now: what ``pack_tree`` may pack later, in
+    another thread, while the model changes its arrays in place (~3 ms for the 2D hopper's 10 MB)."""
+    arrays: dict = {}
+    tree = state_tree(state, arrays)
+    return tree, {n: np.array(a, copy=True) for n, a in arrays.items()}
+
+
+def pack_tree(tree: dict, arrays: dict, header: dict) -> bytes:
+    """The ``.npz`` bytes of a state tree and its arrays (``pack``)."""
     names = list(arrays)
     manifest = {"format": FORMAT, **header, "tree": tree, "arrays": names, "arrays_sha256": _digest(arrays, names)}
     buf = io.BytesIO()
@@ -170,12 +183,15 @@ def unpack(path: Path) -> tuple[dict, dict, bool]:
     return manifest, arrays, _digest(arrays, names) == manifest.get("arrays_sha256")
 
 
-def save(folder: Path, state: dict, case_dict: dict, version: str, time: float, steps: int) -> Path:
-    """Write ``folder``/checkpoint.npz atomically from a state dict of objects and records."""
+def save(folder: Path, state: dict, case_dict: dict, version: str, time: float, steps: int, queue=None) -> None:
+    """Write ``folder``/checkpoint.npz atomically from a state dict of objects and records: the
+    state taken now, packed and written by ``queue`` (``output.background``; None: now)."""
+    from .background import Now
     from .files import write_atomic
     header = {"dumpflow_version": version, "case_sha256": case_hash(case_dict), "time_s": float(time),
               "steps": int(steps)}
-    return write_atomic(Path(folder) / NAME, pack(state, header))
+    tree, arrays = taken(state)
+    (queue or Now()).submit(lambda: write_atomic(Path(folder) / NAME, pack_tree(tree, arrays, header)))
 
 
 def load(folder: Path, case_dict: dict, version: str) -> tuple[dict, dict]:

@@ -23,16 +23,19 @@ from pathlib import Path
 
 import numpy as np
 
+from .background import Now
 from .files import write_atomic
 from .vtk import write_points_vtu, write_vtr
 
 
 class ParaViewSeries:
-    """The three series of a run; ``write(sim)`` adds one frame."""
+    """The three series of a run; ``write(sim)`` adds one frame: its arrays copied now, its
+    files encoded and written by ``queue`` (``output.background``; None: now)."""
 
-    def __init__(self, folder):
+    def __init__(self, folder, queue=None):
         self.folder = Path(folder) / "paraview"
         self.frames = {"fields": [], "particles": [], "markers": []}
+        self.queue = queue or Now()
 
     def write(self, sim) -> None:
         t = float(sim.model.time)
@@ -44,30 +47,32 @@ class ParaViewSeries:
             vel = f.cell_velocity()
             cell = {"water_fraction": s.F[sl], "void_fraction": s.void_fraction[sl], "pressure": f.problem.p,
                     "velocity": vel, "k": s.k[sl], "epsilon": s.eps[sl]}
+            cell = {k: np.array(v, copy=True) for k, v in cell.items()}
             x, y, z = gr.faces
             if gr.flat_z:            # 2D: one cell thick, centred on the particles' plane (not 1 m from it)
                 h = min(float(np.diff(x).min()), float(np.diff(y).min()))
                 z = np.array([z[0] - 0.5 * h, z[0] + 0.5 * h])
             name = self.folder / f"fields_{i:05d}.vtr"
-            write_vtr(name, x, y, z, cell)
+            self.queue.submit(write_vtr, name, x.copy(), y.copy(), z.copy(), cell)
             self.frames["fields"].append((t, name.name))
         if sim.has_particles:
             p = sim.dem.particles
-            data = {"velocity": p.vel,
+            data = {"velocity": p.vel.copy(),
                     "diameter": 2.0 * p.radius,
                     "contact_force": np.sqrt((p.contact_force ** 2).sum(axis=1)),
                     # integers as integers; the id (the index in the particle set) follows a bead
                     # from frame to frame (ParaView: Filters > Temporal Particles To Pathlines)
                     "fixed": (~p.mobile).astype(np.int32), "id": np.arange(len(p), dtype=np.int64)}
             name = self.folder / f"particles_{i:05d}.vtu"
-            write_points_vtu(name, p.pos, data)
+            self.queue.submit(write_points_vtu, name, p.pos.copy(), data)
             self.frames["particles"].append((t, name.name))
-        # the markers last: their step runs in the background and has the other files' time to finish
-        # (written first, each frame waited ~9 ms for it: 0.45 s of the hopper's 51 frames)
+        # the markers last: their step runs in the background and has the others' time to finish
+        # (taken first when the frames were written here, each waited ~9 ms for it: 0.45 s of the
+        # hopper's 51 frames)
         if sim.has_fluid and sim.markers is not None:
-            m = sim.markers.pos
+            m = sim.markers.pos.copy()
             name = self.folder / f"markers_{i:05d}.vtu"
-            write_points_vtu(name, m, {"id": np.arange(len(m), dtype=np.int64)})
+            self.queue.submit(write_points_vtu, name, m, {"id": np.arange(len(m), dtype=np.int64)})
             self.frames["markers"].append((t, name.name))
         self.write_pvd()
 
@@ -87,7 +92,7 @@ class ParaViewSeries:
                      '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">', "  <Collection>"]
             lines += [f'    <DataSet timestep="{t:.9g}" group="" part="0" file="{fname}"/>' for t, fname in frames]
             lines += ["  </Collection>", "</VTKFile>", ""]
-            write_atomic(self.folder / f"{series}.pvd", "\n".join(lines))
+            self.queue.submit(write_atomic, self.folder / f"{series}.pvd", "\n".join(lines))
 
 
 VIEW = """# ParaView state (Python) written by dumpflow: File > Load State, or

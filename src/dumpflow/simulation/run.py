@@ -25,6 +25,7 @@ from ..diagnostics.contacts import contact_stats
 from ..diagnostics.probes import merge_summary
 from ..errors import DumpflowError, SimulationDiverged
 from ..models.contract import callback
+from ..output.background import FileQueue, Now
 from ..output.files import write_csv, write_json, write_toml
 from ..progress import Progress
 from .writers import CheckpointWriter
@@ -81,6 +82,8 @@ class Simulation:
         self.message = ""
         self.has_particles = model.dem is not None
         self.has_fluid = model.fluid is not None
+        # the files writers hand over to be written beside the run (``output.background``)
+        self.files = FileQueue() if self.out is not None else Now()
 
     # -- what writers and probes read ----------------------------------------------
     @property
@@ -264,9 +267,12 @@ class Simulation:
         (the end, or the output time a first signal stopped at), never after a hard stop."""
         self._finishing = True
         try:
-            if self.status in ("completed", "interrupted") and getattr(self, "_main_started", False) \
-                    and not self._hard_stop and any(isinstance(w, CheckpointWriter) for w in self.writers):
-                self.write_checkpoint()
+            try:
+                if self.status in ("completed", "interrupted") and getattr(self, "_main_started", False) \
+                        and not self._hard_stop and any(isinstance(w, CheckpointWriter) for w in self.writers):
+                    self.write_checkpoint()
+            finally:
+                self.files.close()          # every file handed over is on disk before the last ones
             self.write_outputs()
         except Exception as e:
             if self.status != "failed":
@@ -313,7 +319,7 @@ class Simulation:
             return
         from ..output import checkpoint
         checkpoint.save(self.out, self.checkpoint_state(), self.info.case, __version__, self.model.time,
-                        self.model.steps)
+                        self.model.steps, queue=self.files)
         self.checkpoint_time = float(self.model.time)
 
     def _rate(self) -> str:

@@ -144,7 +144,7 @@ class ParaViewWriter(Writer):
     def _series(self, sim):
         if self.series is None:
             from ..output.paraview import ParaViewSeries
-            self.series = ParaViewSeries(sim.out)
+            self.series = ParaViewSeries(sim.out, sim.files)
             if self._restored is not None:
                 self.series.frames = {k: [tuple(f) for f in v] for k, v in self._restored.items()}
         return self.series

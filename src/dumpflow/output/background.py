@@ -1,0 +1,78 @@
+"""Files written in a background thread while the run goes on, in the order they were handed over.
+
+A writer takes what it writes at its instant in the run's thread (copies of the arrays: the
+model changes its own in place at the next step) and hands the encoding and the writing to
+``FileQueue.submit``; one thread writes the files one after the other, so a ParaView frame
+is on disk before the ``.pvd`` that names it, and a checkpoint replaces the one before it
+whole (``files.write_atomic``).  Measured in the 2D hopper (markers on): the ParaView frames
+(0.57 s) and the checkpoints (0.50 s) had been a fifth of its run in the run's thread, while
+the second core held only the markers' step.
+
+An error of a file (a full disk) is raised in the run's thread at the next ``submit`` or at
+``drain``, which the run calls before its final files and however it ended: no file a writer
+handed over is dropped, and none is half-written (each is written to a temporary name and
+renamed).  At most ``MAX_PENDING`` files wait: a writer that hands them over faster than the
+disk takes them waits, so the copies held in memory stay bounded.
+"""
+from __future__ import annotations
+
+from collections import deque
+from concurrent.futures import Future, ThreadPoolExecutor
+
+MAX_PENDING = 8
+
+
+class FileQueue:
+    """One background thread that runs the jobs handed to it in order (``submit``)."""
+
+    def __init__(self, max_pending: int = MAX_PENDING):
+        self.max_pending = int(max_pending)
+        self._pool: ThreadPoolExecutor | None = None
+        self._jobs: deque[Future] = deque()
+
+    def submit(self, fn, *args) -> None:
+        """Run ``fn(*args)`` in the background after the jobs before it; raises here the error of a
+        job already done (the first), and waits while ``max_pending`` jobs are still to run."""
+        self._collect(block=False)
+        while len(self._jobs) >= self.max_pending:
+            self._jobs.popleft().result()
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dumpflow-files")
+        self._jobs.append(self._pool.submit(fn, *args))
+
+    def _collect(self, block: bool) -> None:
+        while self._jobs and (block or self._jobs[0].done()):
+            self._jobs.popleft().result()
+
+    def drain(self) -> None:
+        """Wait for every job; the first error is raised (after the later jobs ran)."""
+        first = None
+        while self._jobs:
+            try:
+                self._jobs.popleft().result()
+            except Exception as e:           # the others are still written
+                first = first or e
+        if first is not None:
+            raise first
+
+    def close(self) -> None:
+        """Drain, then end the thread."""
+        try:
+            self.drain()
+        finally:
+            if self._pool is not None:
+                self._pool.shutdown(wait=True)
+                self._pool = None
+
+
+class Now:
+    """The same interface, run at once in the caller's thread (a writer used outside a run)."""
+
+    def submit(self, fn, *args) -> None:
+        fn(*args)
+
+    def drain(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
