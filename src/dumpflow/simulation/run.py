@@ -270,10 +270,10 @@ class Simulation:
             try:
                 if self.status in ("completed", "interrupted") and getattr(self, "_main_started", False) \
                         and not self._hard_stop and any(isinstance(w, CheckpointWriter) for w in self.writers):
-                    self.write_checkpoint()
+                    self.write_checkpoint()     # written beside the final files and figures
+                self.write_outputs()
             finally:
-                self.files.close()          # every file handed over is on disk before the last ones
-            self.write_outputs()
+                self.files.close()          # every file handed over is on disk, whatever failed
         except Exception as e:
             if self.status != "failed":
                 self.status, self.message = "failed", f"writing the outputs: {type(e).__name__}: {e}"
@@ -409,6 +409,7 @@ class Simulation:
         for w in self.writers:
             if w is not ts:
                 w.finish(self)
+        self.files.close()                  # the report (a writer's close) lists what is on disk
         for w in self.writers:
             w.close(self)
 

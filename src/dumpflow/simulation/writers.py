@@ -107,8 +107,9 @@ class _RecordsWriter(Writer):
         self.items.append(self.take(sim))
 
     def finish(self, sim):
+        # the records are final: written beside the figures, which the run draws next
         if self.items:
-            write_npz(sim.out / self.file, self.items)
+            sim.files.submit(write_npz, sim.out / self.file, list(self.items))
 
     def records(self):
         return self.items
