@@ -120,3 +120,24 @@ def test_the_dam_break_front_is_drawn_beside_martin_and_moyce(tmp_path):
     assert mm.get_label() == "Martin & Moyce (1952), Table 2" and len(mm.get_xdata()) == len(fg.martin_moyce_table2())
     assert ours.get_ydata()[0] == pytest.approx(1.0, abs=0.1)          # Z starts at the column's width
     plt.close(fig)
+
+
+def test_a_snapshot_drawn_again_takes_the_margins_of_its_tight_layout(run, tmp_path):
+    """The later snapshots of a run take the margins the first one's tight layout gave (the
+    layout is ~40 % of a snapshot figure): the same picture to the pixel; other axes limits
+    (a bead still high in the hopper) are laid out afresh."""
+    from PIL import Image
+    _, case, snap = run
+    fg._LAYOUTS.clear()
+    fg.snapshot_figures(tmp_path / "a", case, snap)
+    assert len(fg._LAYOUTS) == 3                          # snapshot, vectors, contact forces
+    fg.snapshot_figures(tmp_path / "b", case, snap)
+    assert len(fg._LAYOUTS) == 3
+    for name in ("snapshot", "vectors", "contact_forces"):
+        a = np.asarray(Image.open(tmp_path / "a" / f"{name}_0.04.png"))
+        b = np.asarray(Image.open(tmp_path / "b" / f"{name}_0.04.png"))
+        assert a.shape == b.shape and (a == b).all(), name
+    high = dict(snap, particles=snap["particles"].copy())
+    high["particles"][0, 1] = 0.45
+    fg.snapshot_figures(tmp_path / "c", case, high)
+    assert len(fg._LAYOUTS) > 3

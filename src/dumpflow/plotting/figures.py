@@ -23,13 +23,30 @@ from ..output.files import write_atomic
 from ..particles.walls import points_at
 
 
-def _save(fig, path: Path) -> None:
-    # a tight layout fits the labels in one drawing; bbox_inches="tight" drew every
-    # figure twice (hopper snapshot: 140 -> 110 ms)
-    if fig.get_layout_engine() is None:
+_LAYOUTS: dict = {}
+"""The margins a tight layout gave each kind of figure (``_save``'s ``layout``), in this process."""
+
+
+def _save(fig, path: Path, layout=None) -> None:
+    """``fig`` as a PNG, atomically.  A tight layout fits the labels in one drawing
+    (bbox_inches="tight" drew every figure twice: hopper snapshot 140 -> 110 ms).  A figure
+    of a ``layout`` drawn before in this process (the snapshots of one run: the same axes,
+    ticks and labels, only the time in the title differs) takes the margins the layout gave
+    it: the layout is text measured tick by tick, ~40 % of a snapshot figure (the hopper's
+    six snapshots, 14 figures, drawn beside its run)."""
+    if layout is not None:        # and the axes' limits: the ticks, and the box an equal aspect leaves
+        layout = (layout, tuple(tuple(ax.get_xlim()) + tuple(ax.get_ylim()) for ax in fig.axes))
+    margins = _LAYOUTS.get(layout) if layout is not None else None
+    if margins is not None:
+        fig.set_layout_engine("none")
+        fig.subplots_adjust(**margins)
+    elif fig.get_layout_engine() is None:
         fig.set_layout_engine("tight")
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
+    if layout is not None and margins is None:
+        sp = fig.subplotpars
+        _LAYOUTS[layout] = {k: getattr(sp, k) for k in ("left", "right", "bottom", "top", "wspace", "hspace")}
     write_atomic(path, buf.getvalue())
 
 
@@ -224,7 +241,8 @@ def snapshot_figures(folder, case, snap) -> list[Path]:
     if snap["t"] in case.output.contact_force_times and "contact_force" in snap:
         figures.append((f"contact_forces_{tag}.png", contact_figure(case, snap)))
     for name, fig in figures:
-        _save(fig, folder / name)
+        # one layout per kind of figure (the name without its time) and case
+        _save(fig, folder / name, layout=(name.rsplit("_", 1)[0], case.name))
         plt.close(fig)
         written.append(folder / name)
     return written
