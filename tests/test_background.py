@@ -30,6 +30,26 @@ def test_markers_step_in_the_background_on_the_velocity_of_their_step():
     assert state["_pending"] is None and np.array_equal(state["_pos"], here.pos)
 
 
+def test_positions_taken_later_are_those_after_the_running_step_and_before_the_next():
+    """A ParaView frame hands the markers' positions to a file written in the background: the
+    copy is made in the markers' thread after their running step and before the next one."""
+    fluid = build_fluid(load_case("sloshing"))
+    rng = np.random.default_rng(4)
+    for v in fluid.state.vel:
+        v[:] = rng.normal(0.0, 0.2, v.shape)
+    model = type("M", (), {"fluid": fluid})()
+    background, here = Markers(fluid, 5000), Markers(fluid, 5000)
+    background(model, 0.01)
+    later = background.positions_later()
+    background(model, 0.01)                       # the next step, queued behind the copy
+    here.advect(fluid, 0.01)
+    first = later.result()
+    assert np.array_equal(first, here.pos)
+    here.advect(fluid, 0.01)
+    assert np.array_equal(background.pos, here.pos) and not np.array_equal(first, here.pos)
+    assert np.array_equal(background.positions_later().result(), here.pos)     # none running: now
+
+
 def test_figure_jobs_run_in_a_second_process_and_report_its_errors():
     jobs = FigureJobs()
     jobs.submit(os.getpid, start_worker=True)

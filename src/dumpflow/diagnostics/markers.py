@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 
 from .._numba import njit, njit_inline
 from ..coupling.interpolation import face_and_centre_weights
@@ -100,6 +100,17 @@ class Markers:
         if self._pending is not None:
             job, self._pending = self._pending, None
             job.result()
+
+    def positions_later(self) -> Future:
+        """A copy of the positions once the step in the background is done, as a future: the copy
+        is made in the markers' thread after that step and before the next, so a writer that
+        hands it to a file written in the background does not wait for the step here (the
+        hopper's ParaView frames, taken just after a step began, had each waited ~4.5 ms)."""
+        if self._pending is None:
+            done: Future = Future()
+            done.set_result(self._pos.copy())
+            return done
+        return _worker().submit(np.copy, self._pos)
 
     def checkpoint_state(self) -> dict:
         """What a checkpoint stores: the positions (the background step done first)."""

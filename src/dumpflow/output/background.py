@@ -11,15 +11,16 @@ the second core held only the markers' step.
 An error of a file (a full disk) is raised in the run's thread at the next ``submit`` or at
 ``drain``, which the run calls before its final files and however it ended: no file a writer
 handed over is dropped, and none is half-written (each is written to a temporary name and
-renamed).  At most ``MAX_PENDING`` files wait: a writer that hands them over faster than the
-disk takes them waits, so the copies held in memory stay bounded.
+renamed).  At most ``MAX_PENDING`` jobs wait: a writer that hands them over faster than the
+disk takes them waits, so the copies held in memory stay bounded (the hopper's ParaView frames,
+~2.5 MB and 4 jobs each: a few frames; with 8 the run's thread had waited for the queue).
 """
 from __future__ import annotations
 
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
 
-MAX_PENDING = 8
+MAX_PENDING = 32
 
 
 class FileQueue:

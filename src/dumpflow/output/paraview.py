@@ -66,13 +66,10 @@ class ParaViewSeries:
             name = self.folder / f"particles_{i:05d}.vtu"
             self.queue.submit(write_points_vtu, name, p.pos.copy(), data)
             self.frames["particles"].append((t, name.name))
-        # the markers last: their step runs in the background and has the others' time to finish
-        # (taken first when the frames were written here, each waited ~9 ms for it: 0.45 s of the
-        # hopper's 51 frames)
+        # the markers' step runs in the background: their positions are taken there once it is done
         if sim.has_fluid and sim.markers is not None:
-            m = sim.markers.pos.copy()
             name = self.folder / f"markers_{i:05d}.vtu"
-            self.queue.submit(write_points_vtu, name, m, {"id": np.arange(len(m), dtype=np.int64)})
+            self.queue.submit(_write_markers, name, sim.markers.positions_later())
             self.frames["markers"].append((t, name.name))
         self.write_pvd()
 
@@ -85,6 +82,7 @@ class ParaViewSeries:
                                                           folder=str(self.folder.resolve())))
 
     def write_pvd(self) -> None:
+        texts = {}
         for series, frames in self.frames.items():
             if not frames:
                 continue
@@ -92,7 +90,18 @@ class ParaViewSeries:
                      '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">', "  <Collection>"]
             lines += [f'    <DataSet timestep="{t:.9g}" group="" part="0" file="{fname}"/>' for t, fname in frames]
             lines += ["  </Collection>", "</VTKFile>", ""]
-            self.queue.submit(write_atomic, self.folder / f"{series}.pvd", "\n".join(lines))
+            texts[self.folder / f"{series}.pvd"] = "\n".join(lines)
+        self.queue.submit(_write_all, texts)
+
+
+def _write_markers(path, positions) -> None:
+    m = positions.result()
+    write_points_vtu(path, m, {"id": np.arange(len(m), dtype=np.int64)})
+
+
+def _write_all(texts: dict) -> None:
+    for path, text in texts.items():
+        write_atomic(path, text)
 
 
 VIEW = """# ParaView state (Python) written by dumpflow: File > Load State, or
