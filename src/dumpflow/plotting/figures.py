@@ -23,6 +23,11 @@ from ..output.files import write_atomic
 from ..particles.walls import points_at
 
 
+PNG_COMPRESSION = 1
+"""zlib's level for the PNG files: 1 rather than Pillow's 6 draws the hopper's six snapshots
+(14 figures) in 0.9 of the time (2.10 -> 1.83-1.89 s, two alternated pairs) for files 18 %
+larger (1.1 -> 1.3 MB): the figures are drawn beside the run and at its end, while they wait."""
+
 _LAYOUTS: dict = {}
 """The margins a tight layout gave each kind of figure (``_save``'s ``layout``), in this process."""
 
@@ -43,7 +48,7 @@ def _save(fig, path: Path, layout=None) -> None:
     elif fig.get_layout_engine() is None:
         fig.set_layout_engine("tight")
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=110, pil_kwargs={"compress_level": PNG_COMPRESSION})
     if layout is not None and margins is None:
         sp = fig.subplotpars
         _LAYOUTS[layout] = {k: getattr(sp, k) for k in ("left", "right", "bottom", "top", "wspace", "hspace")}
