@@ -10,12 +10,17 @@ from dumpflow.diagnostics.markers import Markers
 from dumpflow.plotting.worker import FigureJobs
 
 
-def test_markers_step_in_the_background_on_the_velocity_of_their_step():
+def _stirred(seed):
+    """The sloshing tank's water with a random velocity, and a model that holds it."""
     fluid = build_fluid(load_case("sloshing"))
-    rng = np.random.default_rng(3)
+    rng = np.random.default_rng(seed)
     for v in fluid.state.vel:
         v[:] = rng.normal(0.0, 0.2, v.shape)
-    model = type("M", (), {"fluid": fluid})()
+    return fluid, type("M", (), {"fluid": fluid})()
+
+
+def test_markers_step_in_the_background_on_the_velocity_of_their_step():
+    fluid, model = _stirred(3)
     background, here = Markers(fluid, 2000), Markers(fluid, 2000)
     assert np.array_equal(background.pos, here.pos)
     original = tuple(v.copy() for v in fluid.state.vel)
@@ -33,11 +38,7 @@ def test_markers_step_in_the_background_on_the_velocity_of_their_step():
 def test_positions_taken_later_are_those_after_the_running_step_and_before_the_next():
     """A ParaView frame hands the markers' positions to a file written in the background: the
     copy is made in the markers' thread after their running step and before the next one."""
-    fluid = build_fluid(load_case("sloshing"))
-    rng = np.random.default_rng(4)
-    for v in fluid.state.vel:
-        v[:] = rng.normal(0.0, 0.2, v.shape)
-    model = type("M", (), {"fluid": fluid})()
+    fluid, model = _stirred(4)
     background, here = Markers(fluid, 5000), Markers(fluid, 5000)
     background(model, 0.01)
     later = background.positions_later()

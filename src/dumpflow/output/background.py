@@ -9,8 +9,8 @@ whole (``files.write_atomic``).  Measured in the 2D hopper (markers on): the Par
 the second core held only the markers' step.
 
 An error of a file (a full disk) is raised in the run's thread at the next ``submit`` or at
-``drain``, which the run calls before its final files and however it ended: no file a writer
-handed over is dropped, and none is half-written (each is written to a temporary name and
+``drain``, which the run calls (through ``close``) before its report and however it ended: no
+file a writer handed over is dropped, and none is half-written (each is written to a temporary name and
 renamed).  At most ``MAX_PENDING`` jobs wait: a writer that hands them over faster than the
 disk takes them waits, so the copies held in memory stay bounded (the hopper's ParaView frames,
 ~2.5 MB and 4 jobs each: a few frames; with 8 the run's thread had waited for the queue).
@@ -34,16 +34,11 @@ class FileQueue:
     def submit(self, fn, *args) -> None:
         """Run ``fn(*args)`` in the background after the jobs before it; raises here the error of a
         job already done (the first), and waits while ``max_pending`` jobs are still to run."""
-        self._collect(block=False)
-        while len(self._jobs) >= self.max_pending:
+        while self._jobs and (self._jobs[0].done() or len(self._jobs) >= self.max_pending):
             self._jobs.popleft().result()
         if self._pool is None:
             self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dumpflow-files")
         self._jobs.append(self._pool.submit(fn, *args))
-
-    def _collect(self, block: bool) -> None:
-        while self._jobs and (block or self._jobs[0].done()):
-            self._jobs.popleft().result()
 
     def drain(self) -> None:
         """Wait for every job; the first error is raised (after the later jobs ran)."""
