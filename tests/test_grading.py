@@ -142,3 +142,32 @@ def test_each_material_collides_by_its_own_law_and_a_mixed_pair_by_their_mean():
     with pytest.raises(DumpflowError, match="different kinds"):
         DEMModel(ParticleSet(np.zeros((1, 3)), 0.0025, 2500.0), [], contact=elastic,
                  materials=[HertzMindlin(youngs_modulus=1e8)])
+
+
+def test_particles_are_numbered_along_a_space_filling_curve_each_with_its_own_size_and_material():
+    """The inserted particles are renumbered so that neighbours in space are near in number (the
+    force kernel's memory traffic, ``insertion.spatial_order``): consecutive particles lie a few
+    diameters apart instead of a box's width, and each keeps the diameter and material it was
+    inserted with (no two graded spheres overlap, the sizes and materials are the drawn ones)."""
+    from dumpflow.case.build import _sizes_and_densities, build_particles
+    from dumpflow.particles.insertion import insert, spatial_order
+    case = validate_case(_graded_box(density=None, materials=[
+        {"name": "sand", "density": 2650.0, "mass_fraction": 0.6},
+        {"name": "shell", "density": 1800.0, "mass_fraction": 0.4}]))
+    p = build_particles(case)
+    r, rho, mat = _sizes_and_densities(case.particles)
+    drawn = insert(case.particles.insertion, case.particles.count, r, case.walls)
+    step = np.linalg.norm(np.diff(p.pos, axis=0), axis=1)
+    step_drawn = np.linalg.norm(np.diff(drawn, axis=0), axis=1)
+    assert np.median(step) < 0.3 * np.median(step_drawn)
+    # the same spheres: each drawn (centre, radius, material, density) is one of the built ones
+    key = lambda x, rr, m, d: sorted(zip(*(np.round(x, 12).T), np.round(rr, 12), m, d))
+    assert key(p.pos, p.radius, p.material, p.density) == key(drawn, r, mat, rho)
+    d2 = ((p.pos[:, None, :] - p.pos[None, :, :]) ** 2).sum(axis=2)
+    reach = (p.radius[:, None] + p.radius[None, :]) ** 2
+    np.fill_diagonal(d2, np.inf)
+    assert np.all(d2 >= reach * (1 - 1e-12))
+    # the order itself: a permutation, and centres in one cube keep their order
+    x = np.array([[0.1, 0.0, 0.0], [0.0, 0.0, 0.0], [0.05, 0.0, 0.0], [0.01, 0.0, 0.0]])
+    assert spatial_order(x, 0.02).tolist() == [1, 3, 2, 0]
+    assert sorted(spatial_order(drawn, 0.01)) == list(range(len(drawn)))

@@ -7,7 +7,7 @@ import numpy as np
 from .._numba import njit
 from ..errors import DumpflowError
 from ..models.dem import DEMModel
-from ..particles.insertion import insert
+from ..particles.insertion import insert, spatial_order
 from ..particles.particle_set import ParticleSet
 from ..particles.walls import wall_arrays
 from .geometry import grid_faces
@@ -15,7 +15,8 @@ from .schema import Case
 
 
 def build_particles(case: Case) -> ParticleSet:
-    """Mobile particles by insertion, then the fixed particles."""
+    """Mobile particles by insertion, numbered along a space-filling curve (``spatial_order``),
+    then the fixed particles."""
     pa = case.particles
     r, rho, mat = _sizes_and_densities(pa)
     fixed_pos = [line.positions() for line in case.fixed_particles]
@@ -24,6 +25,9 @@ def build_particles(case: Case) -> ParticleSet:
     fp = np.vstack(fixed_pos) if fixed_pos else np.zeros((0, 3))
     fr = np.concatenate(fixed_r) if fixed_r else np.zeros(0)
     pos = insert(pa.insertion, pa.count, r, case.walls, fp, fr)
+    order = spatial_order(pos, 2.0 * float(np.max(r)))
+    pos = pos[order]
+    r, rho, mat = (x[order] if np.ndim(x) else x for x in (r, rho, mat))
     mobile = ParticleSet(pos, r, rho, grains=pa.coarse_graining ** 3)
     mobile.material[...] = mat
     if len(fp):

@@ -207,6 +207,36 @@ def _lattice_clear(pts, r, walls, fp, fr):
     return ok
 
 
+def _spread_bits(v: np.ndarray) -> np.ndarray:
+    """The low 21 bits of each v moved to every third bit (bit k -> bit 3 k): one axis of a 3D
+    Morton code."""
+    v = v.astype(np.uint64) & np.uint64(0x1FFFFF)
+    for shift, mask in ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F),
+                        (4, 0x10C30C30C30C30C3), (2, 0x1249249249249249)):
+        v = (v | (v << np.uint64(shift))) & np.uint64(mask)
+    return v
+
+
+def spatial_order(pos: np.ndarray, cell: float) -> np.ndarray:
+    """The order of the centres ``pos`` [m] along a Morton (Z-order) curve through cubes of side
+    ``cell`` [m] (the index of the first centre, then the next, ...; stable: centres in one cube
+    keep their order).
+
+    The particles are numbered in this order, so that the neighbours of a particle are near it
+    in memory too: random insertion numbers them in the order of its draws, and the force
+    kernel then reads and writes its partners' entries all over the arrays.  Measured
+    (settle-box, 6,100 beads at t = 0.3 s, one thread, interleaved): the force kernel 1,458 ->
+    1,197 us a step numbered at insertion this way, 1,179 us renumbered along the curve at that
+    instant; so a numbering at insertion keeps most of the gain while the bed settles, and a
+    particle keeps its number for the whole run (its rows of every output and checkpoint)."""
+    pos = np.asarray(pos, float).reshape(-1, 3)
+    if len(pos) == 0:
+        return np.zeros(0, np.int64)
+    c = np.floor((pos - pos.min(axis=0)) / cell).astype(np.int64)
+    key = _spread_bits(c[:, 0]) | (_spread_bits(c[:, 1]) << np.uint64(1)) | (_spread_bits(c[:, 2]) << np.uint64(2))
+    return np.argsort(key, kind="stable")
+
+
 Insertion = Annotated[RandomFill | LatticeFill, Field(discriminator="type")]
 
 
