@@ -11,10 +11,37 @@ import pytest
 from dumpflow.cli import main
 
 
-def run_cli(args, cwd=None):
+def run_process(args, cwd=None):
+    """``python -m dumpflow ARGS`` in a process of its own: (exit status, stdout, stderr).  For what
+    only a process shows: its exit (``cli.console``), a fresh interpreter, its own signals."""
     r = subprocess.run([sys.executable, "-m", "dumpflow", *args], capture_output=True, text=True, cwd=cwd,
                        timeout=600)
     return r.returncode, r.stdout, r.stderr
+
+
+def run_cli(args, cwd=None):
+    """The command ``dumpflow ARGS`` run by ``cli.main`` in this process: (exit status, stdout,
+    stderr), as ``run_process`` gives them.  A process of its own costs ~1-2 s of start-up (its
+    imports and loading the kernels), ~100 times in the suite; here the kernels are loaded once per
+    test worker.  An exception that would have been a traceback on stderr is raised in the test."""
+    import contextlib
+    import io
+    import os
+    from dumpflow._numba import request_threads
+    out, err = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(list(args))
+            except SystemExit as e:                   # argparse's refusals (status 2, its message on stderr)
+                code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
+    finally:
+        os.chdir(here)
+        request_threads(None)                     # --threads N holds for the process: not for the next test
+    return code, out.getvalue(), err.getvalue()
 
 
 def test_cases_and_check(capsys):
@@ -27,8 +54,10 @@ def test_cases_and_check(capsys):
 
 
 def test_run_writes_the_contract(tmp_path):
+    """The command in a process of its own, as a user runs it (its exit skips the interpreter's
+    teardown: ``cli.console``): every file of the contract complete."""
     out = tmp_path / "slab"
-    code, _, err = run_cli(["run", "settle-slab", "--out", str(out), "--set", "time.end=0.05",
+    code, _, err = run_process(["run", "settle-slab", "--out", str(out), "--set", "time.end=0.05",
                             "--set", "time.output_interval=0.01", "--no-progress"])
     assert code == 0, err
     s = json.loads((out / "summary.json").read_text())
@@ -73,7 +102,7 @@ def test_bad_input_gives_one_clear_message(args, needle, tmp_path):
 
 
 def test_missing_and_malformed_case_files(tmp_path):
-    code, _, err = run_cli(["run", str(tmp_path / "nope.toml")])
+    code, _, err = run_process(["run", str(tmp_path / "nope.toml")])        # the exit status of the process
     assert code == 2 and "does not exist" in err and "Traceback" not in err
     bad = tmp_path / "bad.toml"
     bad.write_text("[domain\nlower = 1")

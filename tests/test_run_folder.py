@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from .test_cli import run_cli
+from .test_cli import run_cli, run_process
 
 QUICK = ["--no-progress", "--set", "time.end=0.02"]
 
@@ -58,7 +58,7 @@ def test_a_second_writer_is_refused_and_a_dead_ones_lock_is_taken_over(tmp_path)
     out = tmp_path / "R"
     out.mkdir()
     (out / ".dumpflow.lock").write_text(f"{os.getpid()}\n")            # a live process holds it
-    code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK])
+    code, _, err = run_process(["run", "settle-slab", "--out", str(out), *QUICK])
     assert code == 2 and f"PID {os.getpid()}" in err and not (out / "summary.json").exists()
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
