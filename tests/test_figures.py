@@ -120,6 +120,15 @@ def test_the_dam_break_front_is_drawn_beside_martin_and_moyce(tmp_path):
     assert mm.get_label() == "Martin & Moyce (1952), Table 2" and len(mm.get_xdata()) == len(fg.martin_moyce_table2())
     assert ours.get_ydata()[0] == pytest.approx(1.0, abs=0.1)          # Z starts at the column's width
     plt.close(fig)
+    # a snapshot of water alone: no beads or markers to name, so no legend (and no matplotlib warning)
+    import warnings
+    from dumpflow.plotting.redraw import load_snapshots
+    snap = load_snapshots(tmp_path / "snapshots.npz")[-1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = fg.snapshot_figure(load_case(str(tmp_path / "case.toml")), snap)
+    assert fig.axes[0].get_legend() is None
+    plt.close(fig)
 
 
 def test_a_snapshot_drawn_again_takes_the_margins_of_its_tight_layout(run, tmp_path):

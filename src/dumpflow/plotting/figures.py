@@ -266,7 +266,8 @@ def snapshot_figure(case, snap):
     _walls(ax, case, snap.get("t"))
     _frame(ax, case, snap)
     ax.set_title(f"{case.name}: water, beads and markers, t = {snap['t']:.2f} s")
-    ax.legend(loc="upper right", fontsize=7, markerscale=3, framealpha=0.9)
+    if ax.get_legend_handles_labels()[0]:         # water alone (dam-break): nothing to name, no warning
+        ax.legend(loc="upper right", fontsize=7, markerscale=3, framealpha=0.9)
     return fig
 
 
