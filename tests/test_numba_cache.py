@@ -40,3 +40,28 @@ def test_the_kernels_are_cached_in_the_folder_of_these_sources(tmp_path):
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "mine")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
     assert out.strip() == str(tmp_path / "mine")
+
+
+def test_a_second_copy_of_the_same_sources_loads_the_kernels_the_first_compiled(tmp_path):
+    """The same sources in two folders (``pip install .`` then ``pip install -e .``, as CI does) share
+    their compiled kernels (``_numba.PackageCacheLocator``): Numba alone named a kernel's cache by its
+    file's absolute folder and compiled everything again for the second copy."""
+    import shutil
+    src = Path(dumpflow.__file__).resolve().parent
+    for name in ("a", "b"):
+        shutil.copytree(src, tmp_path / name / "dumpflow", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "PYTHONPATH")}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    code = ("import numpy as np, dumpflow; from dumpflow.case.build import _closest_gap as f; "
+            "x = np.zeros((2, 3)); x[1, 0] = 1.0; r = np.full(2, 0.1); print(f(x, r, x, r)[0]); "
+            "print(dumpflow.__file__); print(sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values()))")
+    seen = []
+    for name in ("a", "b"):
+        env["PYTHONPATH"] = str(tmp_path / name)
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True,
+                             cwd=tmp_path).stdout.split()
+        assert out[1] == str(tmp_path / name / "dumpflow" / "__init__.py")      # that copy ran
+        seen.append((float(out[0]), int(out[2]), int(out[3])))
+    assert seen[0][1:] == (0, 1)              # the first copy compiled the kernel
+    assert seen[1][1:] == (1, 0)              # the second loaded it: no compile
+    assert seen[0][0] == seen[1][0] == -0.2   # the same result (a sphere against itself: a gap of -2 r)

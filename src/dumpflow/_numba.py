@@ -68,6 +68,44 @@ if _dir is not None:
     numba.config.CACHE_DIR = _dir      # numba may have been imported (and its config read) before us
 numba.config.THREADING_LAYER_PRIORITY = os.environ["NUMBA_THREADING_LAYER_PRIORITY"].split()
 
+from numba.core import caching as _caching  # noqa: E402
+
+_PACKAGE = Path(__file__).resolve().parent
+# the names of Numba's cache classes (underscored before 0.6x): without them, Numba's locators alone
+_Impl = getattr(_caching, "CacheImpl", None) or getattr(_caching, "_CacheImpl", None)
+_UserLocator = getattr(_caching, "UserProvidedCacheLocator", None) or getattr(_caching, "_UserProvidedCacheLocator",
+                                                                           object)
+
+
+class PackageCacheLocator(_UserLocator):
+    """Numba's cache for dumpflow's kernels, in the cache folder by their path in the package
+    (``particles/forces.py`` -> ``<CACHE_DIR>/dumpflow/particles``), not by the folder the package
+    was installed in: Numba names a kernel's cache by its file's absolute folder, so the same
+    sources installed twice (``pip install .`` and then ``pip install -e .``, as CI does; a second
+    checkout of the same commit) compiled everything twice, ~1.5 min of CPU each for the kernels of
+    the 2D hopper.  The cache folder is already named by the stamp of all of the package's sources
+    (``SOURCES``), and Numba checks each kernel's own file again (this Numba, 0.68, by a hash of
+    its contents; older ones by its time and size, where a copy only compiles again), so kernels
+    found here were compiled from these very sources.  Files outside the package: Numba's own
+    locators."""
+
+    def __init__(self, py_func, py_file):
+        super().__init__(py_func, py_file)
+        rel = Path(py_file).resolve().parent.relative_to(_PACKAGE)
+        self._cache_path = os.path.join(numba.config.CACHE_DIR, "dumpflow", *rel.parts)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        try:
+            Path(py_file).resolve().relative_to(_PACKAGE)
+        except (ValueError, OSError):
+            return None
+        return super().from_function(py_func, py_file)
+
+
+if _Impl is not None and _UserLocator is not object and PackageCacheLocator not in _Impl._locator_classes:
+    _Impl._locator_classes.insert(0, PackageCacheLocator)
+
 njit = numba.njit(cache=True, fastmath=False, nogil=True)
 """Decorator for serial kernels and pointwise laws (inlined into callers)."""
 
