@@ -24,3 +24,39 @@ def test_a_dem_step_sets_the_threads_for_its_particles():
     m = build_model(load_case("settle-slab", ["particles.count=50"]))
     m.step(1)
     assert numba.get_num_threads() == 1
+
+
+def test_a_limit_caps_the_threads_but_the_work_still_decides_below_it():
+    """A sweep member gets at most cores / workers threads (``limit_threads``), and still one for a
+    few hundred beads: given the limit as its count, a member of a one-worker sweep ran two OpenMP
+    threads over 660 beads and collapsed beside any other busy process."""
+    top = numba.config.NUMBA_NUM_THREADS
+    try:
+        _numba.limit_threads(2)
+        assert _numba.threads_for(660) == 1
+        assert _numba.threads_for(10 ** 9) == min(2, top)
+        _numba.limit_threads(1)
+        assert _numba.threads_for(10 ** 9) == 1
+        _numba.request_threads(4)                      # asked for: still within the limit
+        assert _numba.threads_for(660) == 1
+    finally:
+        _numba.limit_threads(None)
+        _numba.request_threads(None)
+    assert _numba.threads_for(10 ** 9) == top
+
+
+def test_a_sweep_member_of_few_beads_runs_on_one_thread(tmp_path):
+    """run_member (the Dask task) with the limit of a one-worker sweep on two cores: its DEM loops
+    run on one thread for 50 beads."""
+    import json
+    from dumpflow.case.loading import load_case
+    from dumpflow.sweeps.member import run_member
+    table = load_case("settle-slab", ["particles.count=50", "time.end=0.001", "settle.enabled=false"]).model_dump(
+        mode="json", exclude_none=True)
+    try:
+        record = run_member("m", table, "test", str(tmp_path / "m"), 2)
+        assert record["status"] == "completed", record["message"]
+        assert numba.get_num_threads() == 1
+        assert json.loads((tmp_path / "m" / "summary.json").read_text())["n_particles"] == 50
+    finally:
+        _numba.limit_threads(None)

@@ -166,6 +166,7 @@ def law_dispatcher(name: str, nargs: int, table: dict):
 # (a quiet machine: the 2D hopper 22 % faster with 2).
 MIN_ITEMS_PER_THREAD = 20_000
 _requested: int | None = None
+_ceiling: int | None = None
 
 
 def request_threads(n: int | None) -> None:
@@ -178,6 +179,17 @@ def request_threads(n: int | None) -> None:
     _requested = n
 
 
+def limit_threads(n: int | None) -> None:
+    """At most ``n`` threads in any parallel loop, whatever is asked or the work would take
+    (a sweep member: the cores over the members running at once); None: no limit but
+    NUMBA_NUM_THREADS.  A limit, not a count: a member of a few hundred beads still runs on one
+    thread.  Giving such a member the two cores of a one-worker sweep made its OpenMP threads wait
+    on each other beside any other process: a 0.25 s settle-slab member (~2 s alone) ran for
+    minutes beside the test suite."""
+    global _ceiling
+    _ceiling = None if n is None else max(1, int(n))
+
+
 def cores() -> int:
     """The cores this process may run on (its CPU affinity; the machine's count where there is none)."""
     try:
@@ -188,8 +200,8 @@ def cores() -> int:
 
 def threads_for(items: int) -> int:
     """Threads for a parallel loop over ``items``: the user's count if given, else one per
-    MIN_ITEMS_PER_THREAD; never more than NUMBA_NUM_THREADS."""
-    top = numba.config.NUMBA_NUM_THREADS
+    MIN_ITEMS_PER_THREAD; never more than NUMBA_NUM_THREADS or the limit (``limit_threads``)."""
+    top = numba.config.NUMBA_NUM_THREADS if _ceiling is None else min(numba.config.NUMBA_NUM_THREADS, _ceiling)
     if _requested is not None:
         return max(1, min(top, _requested))
     return max(1, min(top, items // MIN_ITEMS_PER_THREAD))

@@ -2,10 +2,12 @@
 running scheduler (``--scheduler tcp://HOST:PORT``).
 
 * **Threads.** A local cluster gets one single-threaded worker process per core (at most one per
-  member), and each member's parallel loops get cores / workers threads: the machine is used
-  without oversubscription (OpenMP threads that share cores collapse, see ``_numba``).  On a
-  cluster each member gets one thread per worker thread slot (``dask worker --nthreads 1`` is the
-  advice in README).
+  member), and each member's parallel loops get at most cores / workers threads, fewer where its
+  work is small (``_numba.threads_for``: a few hundred beads, one): the machine is used without
+  oversubscription (OpenMP threads that share cores collapse, see ``_numba``), and a small member
+  of a sweep with fewer members than cores does not spread over cores another process may need.
+  On a cluster each member gets at most one thread per worker thread slot (``dask worker
+  --nthreads 1`` is the advice in README).
 * **Restartable.** ``sweep.json`` holds the plan's fingerprint; a member whose ``summary.json``
   says ``completed`` is not run again, an unfinished one is run again from its start.  A folder
   that holds another sweep (another fingerprint) or a single run is refused, nothing run.
@@ -26,7 +28,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .._numba import cores
+from .._numba import MIN_ITEMS_PER_THREAD, cores
 from .._version import __version__
 from ..errors import DumpflowError
 from ..output.files import write_json, write_toml
@@ -214,7 +216,8 @@ def _run_on_dask(plan, todo, out, conn: _Connection, outcome, progress, on_recor
     from .member import run_member
     client, threads, where = conn.client, conn.threads, conn.where
     outcome.workers, outcome.where = conn.workers, where
-    _say(progress, f"{len(todo)} members on the {where}, {threads} thread{'s' * (threads > 1)} each")
+    _say(progress, f"{len(todo)} members on the {where}, at most {threads} thread{'s' * (threads > 1)} each "
+                   f"(one per {MIN_ITEMS_PER_THREAD:,} particles or markers)")
     tag = plan.fingerprint()[:10]
     stop: list[int] = []
     old = {}

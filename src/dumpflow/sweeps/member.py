@@ -13,9 +13,10 @@ from pathlib import Path
 
 
 def run_member(name: str, case_table: dict, source: str, folder: str, threads: int | None) -> dict:
-    """Run one member into ``folder`` (replacing an unfinished run there) and return
+    """Run one member into ``folder`` (replacing an unfinished run there) with at most ``threads``
+    threads in a parallel loop (by the work below that: ``_numba.threads_for``) and return
     {name, status, message, wall_time_s, summary}."""
-    from .._numba import request_threads
+    from .._numba import limit_threads, request_threads
     from ..case.loading import validate_case
     from ..errors import DumpflowError, SimulationDiverged
     from ..case.build import build_simulation
@@ -33,7 +34,8 @@ def run_member(name: str, case_table: dict, source: str, folder: str, threads: i
         return record
     with log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         try:
-            request_threads(threads)
+            request_threads(None)
+            limit_threads(threads)
             case = validate_case(case_table, source)
             sim = build_simulation(case, out, progress=False, force=True)
             record["summary"] = sim.run()
