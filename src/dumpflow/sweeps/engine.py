@@ -150,7 +150,7 @@ class _Connection:
     client: object
     cluster: object | None
     workers: int            # members that can run at once (worker threads)
-    threads: int            # Numba threads per member
+    threads: int            # the most Numba threads a member's loops get (fewer for little work)
     where: str
     pids: tuple = ()        # the local cluster's worker processes (none for an external scheduler)
 
