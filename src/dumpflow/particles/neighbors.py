@@ -21,6 +21,12 @@ between the kernel's two passes.  ``own_offsets[i]:own_offsets[i+1]`` of ``own``
 entries particle i evaluates (its partner is fixed or of higher index): the kernel loops
 over them alone instead of testing every entry, a branch as random as the particles'
 order (settle-box's force kernel, a settling bed of 6,100 beads on one thread: ~1,100 -> ~800 us).
+The build finds each pair once too, from the particle that owns it, and writes both of its
+entries and their mirrors as it places it (``_build``): hopper-3d's build (7,140 particles,
+50,034 entries, one process, two alternated pairs) 6.1-6.6 -> 4.3-4.7 ms, the same lists to the
+bit; its scan's two tests taken without a branch (``_scan_block``), 5.0-5.3 -> 3.6-4.6 ms (three
+alternated pairs).  A half-stencil build tried before this (on particles in random order, and
+still searching each mirror) had been no faster.
 
 The walls near a particle are listed the same way (``wall_offsets``,
 ``wall_index``: every wall whose closest point lies within radius + skin, in
@@ -89,26 +95,28 @@ def bin_particles(pos, radius, active, lo, inv_h, nc):
 
 
 @njit_inline
-def _scan_block(i, xi, yi, zi, ri, s0, s1, items, near, skin, out, k, limit, count):
-    """The particles s0..s1 of the cell sort within ri + r_j + skin of particle i (see
-    ``_scan_cells``); returns the count so far."""
+def _scan_block(i, xi, yi, zi, ri, s0, s1, items, near, mobile, skin, out, k, limit, count):
+    """The particles s0..s1 of the cell sort within ri + r_j + skin of particle i that i owns (a
+    fixed one, or a mobile one of higher index: see ``_build``; see ``_scan_cells``); returns
+    the count so far."""
     for s in range(s0, s1):
         j = items[s]
-        if j == i:
-            continue
         dx, dy, dz = near[s, 0] - xi, near[s, 1] - yi, near[s, 2] - zi
         cut = ri + near[s, 3] + skin
-        if dx * dx + dy * dy + dz * dz < cut * cut:
-            if k >= 0 and count < limit:
-                out[k + count] = j
-            count += 1
+        # i owns the pair unless j is mobile of lower index (or i itself): j is written where the
+        # next neighbour goes and counted only if it is one, without a branch on either test (two
+        # branches as random as the pack, mispredicted about once a candidate: ~15 % of a build)
+        hit = (dx * dx + dy * dy + dz * dz < cut * cut) & ((j > i) | (not mobile[j]))
+        if k >= 0 and count < limit:
+            out[k + count] = j
+        count += np.int64(hit)
     return count
 
 
 @njit_inline
 def _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, out, k, limit):
-    """Visit the 27 cells around particle i and count its neighbours; unless k < 0, write
-    the first ``limit`` of them into out from k.  Cells adjacent along the last axis with
+    """Visit the 27 cells around particle i and count the neighbours it owns (``_scan_block``);
+    unless k < 0, write the first ``limit`` of them into out from k.  Cells adjacent along the last axis with
     more than one cell (z in 3D, y in 2D) are one run of the cell sort, scanned as one
     block: 9 blocks (2D: 3) instead of 27 cells, the same particles in the same order; and
     the block is read from ``near``, contiguous, not from the particles' arrays.  Measured,
@@ -125,13 +133,13 @@ def _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, out, k, limit):
     for ax in range(max(cx - 1, 0), min(cx + 2, nc[0])):
         if nc[2] == 1:                   # flat z: the y-neighbours are one run
             c0 = ax * nc[1] + y0
-            count = _scan_block(i, xi, yi, zi, ri, start[c0], start[c0 + (y1 - y0)], items, near, skin, out, k,
-                                limit, count)
+            count = _scan_block(i, xi, yi, zi, ri, start[c0], start[c0 + (y1 - y0)], items, near, p.mobile, skin,
+                                out, k, limit, count)
         else:
             for ay in range(y0, y1):
                 c0 = (ax * nc[1] + ay) * nc[2] + z0
-                count = _scan_block(i, xi, yi, zi, ri, start[c0], start[c0 + (z1 - z0)], items, near, skin, out,
-                                    k, limit, count)
+                count = _scan_block(i, xi, yi, zi, ri, start[c0], start[c0 + (z1 - z0)], items, near, p.mobile,
+                                    skin, out, k, limit, count)
     return count
 
 
@@ -227,66 +235,82 @@ def _carry_history(i, index, offsets, history, old):
 def _build(p, old, lo, inv_h, nc, skin, walls):
     n = p.pos.shape[0]
     start, items, near = bin_particles(p.pos, p.radius, p.active, lo, inv_h, nc)
-    counts = np.zeros(n + 1, np.int64)
-    dummy = np.zeros(1, np.int64)
-    # one scan: each particle's neighbours kept in a row of `cap` (the last build's longest list
-    # and a quarter more), copied once the offsets are known; a longer list is scanned again.
-    # Counting and writing in two scans was 80 % of a build (settle-box: 2 x 3 ms of 7.6 ms).
+    # 1. each particle's own pairs: its fixed partners and its mobile partners of higher index, in a
+    # row of `cap` (the last build's longest and a quarter more), copied once their count is known
+    # (a longer row is scanned again).  Counting and writing in two scans was 80 % of a build
+    # (settle-box: 2 x 3 ms of 7.6 ms); scanning every partner, as the build did before each pair
+    # was found from one side, checked every mobile pair twice.
     cap = 8
     for i in range(n):
-        cap = max(cap, old.offsets[i + 1] - old.offsets[i])
+        cap = max(cap, old.own_offsets[i + 1] - old.own_offsets[i])
     cap += cap // 4 + 4
     rows = np.empty(n * cap, np.int32)
+    own_offsets = np.zeros(n + 1, np.int64)
     for i in prange(n):
         if p.mobile[i] and p.active[i]:
-            counts[i + 1] = _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, rows, i * cap, cap)
+            own_offsets[i + 1] = _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, rows, i * cap, cap)
     for i in range(n):
-        counts[i + 1] += counts[i]
-    offsets = counts
-    index = np.empty(offsets[n], np.int64)
-    history = np.zeros((offsets[n], 3))
+        own_offsets[i + 1] += own_offsets[i]
+    found = np.empty(own_offsets[n], np.int64)
     for i in prange(n):
-        m = offsets[i + 1] - offsets[i]
+        a, m = own_offsets[i], own_offsets[i + 1] - own_offsets[i]
         if m > 0:
             if m <= cap:
                 for q in range(m):
-                    index[offsets[i] + q] = rows[i * cap + q]
+                    found[a + q] = rows[i * cap + q]
             else:
-                _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, index, offsets[i], m)
-            _sort_row(index, offsets[i], offsets[i + 1])
-            _carry_history(i, index, offsets, history, old)
-    # each entry's mirror: j's entry for i (both lists exist: the cut-off is symmetric), found
-    # from the lower index and written to both entries (each pair by one i: no two write one
-    # entry); searching from both sides was ~1.1 of settle-box's ~6 ms build
-    mirror = np.full(offsets[n], -1, np.int64)
-    for i in prange(n):
-        for s in range(offsets[i], offsets[i + 1]):
-            j = index[s]
-            if j < i:
-                continue
-            for t in range(offsets[j], offsets[j + 1]):
-                if index[t] >= i:            # j's row is in index order: i is here or nowhere
-                    if index[t] == i:
-                        mirror[s] = t
-                        mirror[t] = s
-                    break
-    # the entries each particle evaluates: against a fixed particle, or one of higher index
-    own_offsets = np.zeros(n + 1, np.int64)
-    for i in prange(n):
-        m = 0
-        for s in range(offsets[i], offsets[i + 1]):
-            if mirror[s] < 0 or index[s] > i:
-                m += 1
-        own_offsets[i + 1] = m
+                _scan_cells(i, p, start, items, near, lo, inv_h, nc, skin, found, a, m)
+            _sort_row(found, a, a + m)
+    # 2. the rows: a particle's own pairs, and the pairs of the partners of lower index that own it
+    offsets = np.zeros(n + 1, np.int64)
     for i in range(n):
-        own_offsets[i + 1] += own_offsets[i]
+        offsets[i + 1] += own_offsets[i + 1] - own_offsets[i]
+        for q in range(own_offsets[i], own_offsets[i + 1]):
+            if p.mobile[found[q]]:
+                offsets[found[q] + 1] += 1
+    for i in range(n):
+        offsets[i + 1] += offsets[i]
+    # 3. in index order (serial: O(entries)): row i holds, at its start, i's entries from the
+    # partners of lower index (written as each of them was placed, so in index order); its own
+    # pairs, sorted, are merged in from the back, each pair's two entries written together with
+    # their mirrors (j's entry for i goes to j's next free place), and each of i's own entries is
+    # listed in ``own``.  The rows come out sorted, each mirror and owned entry found as it is
+    # written: a search of the partner's row for each pair (~1.1 of settle-box's ~6 ms build) and
+    # a pass for the owned entries are no longer needed.
+    index = np.empty(offsets[n], np.int64)
+    mirror = np.full(offsets[n], -1, np.int64)
     own = np.empty(own_offsets[n], np.int64)
+    fill = offsets[:-1].copy()
+    for i in range(n):
+        ia, ib, w = fill[i] - 1, own_offsets[i + 1] - 1, offsets[i + 1] - 1
+        b0 = own_offsets[i]
+        while ib >= b0:
+            if ia >= offsets[i] and index[ia] > found[ib]:
+                # an entry from a partner of lower index moves up (an own partner below it is fixed)
+                index[w] = index[ia]
+                t = mirror[ia]
+                mirror[w] = t
+                mirror[t] = w
+                ia -= 1
+            else:
+                j = found[ib]
+                index[w] = j
+                own[ib] = w
+                if p.mobile[j]:
+                    t = fill[j]
+                    fill[j] += 1
+                    index[t] = i
+                    mirror[w] = t
+                    mirror[t] = w
+                else:                            # (w may hold a moved entry's mirror)
+                    mirror[w] = -1
+                ib -= 1
+            w -= 1
+    history = np.zeros((offsets[n], 3))
     for i in prange(n):
-        q = own_offsets[i]
-        for s in range(offsets[i], offsets[i + 1]):
-            if mirror[s] < 0 or index[s] > i:
-                own[q] = s
-                q += 1
+        if offsets[i + 1] > offsets[i]:
+            _carry_history(i, index, offsets, history, old)
+    dummy = np.zeros(1, np.int64)
     wcounts = np.zeros(n + 1, np.int64)
     near = np.zeros(n, np.int64)
     box = _wall_boxes(walls)
