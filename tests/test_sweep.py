@@ -170,7 +170,7 @@ def dask_cluster(tmp_path):
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, start_new_session=True)]
     try:
         for _ in range(300):
             if sched_file.exists() and sched_file.stat().st_size:
@@ -179,19 +179,22 @@ def dask_cluster(tmp_path):
         address = json.loads(sched_file.read_text())["address"]
         procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads",
                                        "1", "--nworkers", "1", "--no-dashboard"],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env))
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                                      start_new_session=True))
         from distributed import Client
         with Client(address, timeout=30) as c:
             c.wait_for_workers(1, timeout=60)
         yield address
     finally:
+        # each process with its children (the worker's nanny starts the worker): killed, not asked
+        # to close, which took ~8 s of the suite (the nanny's and the scheduler's graceful close)
         for p in reversed(procs):
-            p.terminate()
-        for p in procs:
             try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        for p in procs:
+            p.wait(timeout=20)
 
 
 def test_a_sweep_through_an_external_scheduler(tmp_path, dask_cluster):
