@@ -117,6 +117,9 @@ def test_neighbor_list_matches_brute_force_and_keeps_history():
     grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p))
     walls, _ = wall_arrays(WALLS)
     nl = grid.build(p.arrays(), empty_neighbor_list(len(p)), walls)
+    # a first build keeps 14 pairs a particle owns in its scan's rows (``_build``): this pack has a
+    # longer row, so the path that scans such a row again is checked below too
+    assert np.diff(nl.own_offsets).max() > 14
     d = np.linalg.norm(p.pos[:, None] - p.pos[None], axis=2)
     cut = p.radius[:, None] + p.radius[None] + skin
     n_walls = 0
