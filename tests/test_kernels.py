@@ -6,7 +6,7 @@ from dumpflow.particles import (HertzMindlin, LinearSpringDashpot, ParticleSet, 
                                 SegmentWall)
 from dumpflow.particles.dashpot import DASHPOTS
 from dumpflow.particles.forces import contact_forces
-from dumpflow.particles.neighbors import CellGrid, empty_neighbor_list
+from dumpflow.particles.neighbors import CellGrid, empty_neighbor_list, lists_hold
 from dumpflow.particles.tangential import NoRollingResistance
 from dumpflow.particles.walls import wall_arrays
 
@@ -163,6 +163,59 @@ def test_neighbor_list_matches_brute_force_and_keeps_history():
             else:
                 assert np.all(nl2.history[s] == 0.0)
     assert kept > 1000
+
+
+def test_lists_hold_only_while_no_unlisted_pair_or_wall_can_touch():
+    """The rebuild test (``lists_hold``) against the pairs themselves: whenever it says the lists
+    hold, no two particles' displacements differ by more than the skin and none moved more than
+    the skin less a moving body's reach, so no pair or wall left out can touch; it says so
+    wherever every particle moved less than half the skin (never more rebuilds than that test),
+    and where a cloud fell past beads at rest by more than half the skin and less than the skin."""
+    p, rng = random_pack(400, seed=7)
+    skin = 0.0004
+    grid = CellGrid((0, 0, 0), (0.04, 0.04, 0.02), p.radius.max(), skin, len(p))
+    walls, _ = wall_arrays(WALLS)
+    nl = grid.build(p.arrays(), empty_neighbor_list(len(p)), walls)
+    ref_pos = p.pos.copy()
+    mob = np.flatnonzero(p.mobile & p.active)
+    owner = np.repeat(np.arange(len(p)), np.diff(nl.offsets))
+    listed = set(zip(owner, nl.index))
+    held = {"cloud": 0, "random": 0}
+    refused = 0
+    for trial in range(400):
+        kind = ("cloud", "random")[trial % 2]
+        disp = np.zeros_like(ref_pos)
+        if kind == "cloud":                  # a part falls together, the rest stays (a little noise)
+            part = mob[rng.random(len(mob)) < 0.5]
+            disp[part] = rng.uniform(0.2, 1.3) * skin * np.array([0.1, -1.0, 0.05]) / np.linalg.norm([0.1, -1.0, 0.05])
+            disp[mob] += rng.normal(0, 0.02 * skin, (len(mob), 3))
+        else:                                # each its own way, of a random size
+            disp[mob] = rng.normal(0, rng.uniform(0.05, 0.5) * skin, (len(mob), 3))
+        reach = rng.choice([0.0, rng.uniform(0, 0.6) * skin])
+        pos = ref_pos + disp
+        holds = lists_hold(pos, p.mobile, p.active, ref_pos, reach, skin)
+        move = np.linalg.norm(disp[mob], axis=1)
+        if move.max() <= 0.5 * skin and reach <= 0.5 * skin:
+            assert holds                      # the half-skin test would not have rebuilt
+        if not holds:
+            refused += 1
+            continue
+        held[kind] += 1
+        spread = np.linalg.norm(disp[mob][:, None] - disp[mob][None], axis=2).max()
+        assert spread <= skin and move.max() + reach <= skin
+        # and so every pair touching now is listed
+        d = np.linalg.norm(pos[:, None] - pos[None], axis=2)
+        touch = (d < p.radius[:, None] + p.radius[None]) & ~np.eye(len(p), dtype=bool)
+        touch[~p.mobile] = False
+        assert all((i, j) in listed for i, j in zip(*np.nonzero(touch)))
+    assert held["cloud"] > 20 and held["random"] > 20 and refused > 20
+    # a cloud 0.8 skin down past beads at rest: the half-skin test would rebuild, the lists hold
+    disp = np.zeros_like(ref_pos)
+    disp[mob[: len(mob) // 2], 1] = -0.8 * skin
+    assert lists_hold(ref_pos + disp, p.mobile, p.active, ref_pos, 0.0, skin)
+    assert not lists_hold(ref_pos + disp, p.mobile, p.active, ref_pos, 0.3 * skin, skin)   # a body closing in
+    disp[mob[-1], 1] = 0.3 * skin            # one bead the other way: 1.1 skin between the two
+    assert not lists_hold(ref_pos + disp, p.mobile, p.active, ref_pos, 0.0, skin)
 
 
 def test_lists_are_in_index_order_whatever_the_cell_grid_and_an_unordered_old_list_keeps_its_history():

@@ -1,9 +1,10 @@
 """Neighbour search: Verlet lists built from a cell list, O(N).
 
 Each mobile particle owns the list of every particle (mobile or fixed) whose
-surface lies within ``skin`` of its own; the list is rebuilt only once some
-particle has moved more than ``skin / 2`` since the last build, which
-guarantees that no contact is missed in between (Verlet 1967).  The lists
+surface lies within ``skin`` of its own; the list is rebuilt only once two
+particles may have closed the skin between them since the last build (Verlet
+1967): once some particle has moved more than ``skin / 2``, the bounds of
+``lists_hold`` decide.  The lists
 are *full* (a pair appears in the lists of both its particles) so that the
 force kernel can gather: each particle reads its neighbours and writes only
 itself, which needs no locks and runs in parallel.
@@ -31,8 +32,8 @@ still searching each mirror) had been no faster.
 The walls near a particle are listed the same way (``wall_offsets``,
 ``wall_index``: every wall whose closest point lies within radius + skin, in
 wall order, enabled or not).  The skin argument holds for them too: a wall or a
-fixed particle that moves (``motion``) triggers a rebuild once any of its
-points has moved more than ``skin / 2`` since the last build (``stepper``).  Testing every wall against every particle each step was half
+fixed particle that moves (``motion``) is tested by how far its points have moved since the
+last build (``lists_hold``, called by ``stepper``).  Testing every wall against every particle each step was half
 of the contact kernel in the 2D hopper (6 walls, 700 beads: 175 -> 75 us).
 """
 from __future__ import annotations
@@ -55,6 +56,45 @@ def empty_neighbor_list(n: int, pair_columns: int = 6) -> NeighborList:
     return NeighborList(np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((n, 3)),
                         np.zeros(n + 1, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64),
                         np.zeros((0, pair_columns)), np.zeros(n + 1, np.int64), np.zeros(0, np.int64))
+
+
+@njit
+def lists_hold(pos, mobile, active, ref, reach, skin):
+    """Whether lists built with the mobile particles at ``ref`` still hold every pair and wall
+    that can touch, once some particle has moved more than ``skin / 2`` (or a moving body's point
+    has, by ``reach`` [m]).
+
+    A pair missing from the lists was more than ``skin`` apart (surface to surface) at the
+    build; it can touch only if the two displacements differ by more than ``skin``.  Half the
+    skin each is the usual sufficient test, and the costly one where a cloud falls past beads at
+    rest: the pair then closes by the fall of one of them, not by twice the fastest fall.
+    Bounds on |d_i - d_j| that hold for every pair: the sum of the two largest displacements,
+    and the diagonal of the box of all displacements with the origin in it (the walls and the
+    fixed particles, which do not move).  A wall or fixed particle that moves closes on a
+    particle by at most the largest displacement plus ``reach``.  Each bound is at most what
+    the half-skin test allows, so it never rebuilds more often than that test."""
+    n = pos.shape[0]
+    a1 = 0.0                                     # the two largest squared displacements
+    a2 = 0.0
+    lo0 = lo1 = lo2 = 0.0                        # the box of the displacements and the origin
+    hi0 = hi1 = hi2 = 0.0
+    for i in range(n):
+        if not (mobile[i] and active[i]):
+            continue
+        d0, d1, d2 = pos[i, 0] - ref[i, 0], pos[i, 1] - ref[i, 1], pos[i, 2] - ref[i, 2]
+        s = d0 * d0 + d1 * d1 + d2 * d2
+        if s > a2:
+            if s > a1:
+                a2 = a1
+                a1 = s
+            else:
+                a2 = s
+        lo0, hi0 = min(lo0, d0), max(hi0, d0)
+        lo1, hi1 = min(lo1, d1), max(hi1, d1)
+        lo2, hi2 = min(lo2, d2), max(hi2, d2)
+    m1 = math.sqrt(a1)
+    box = math.sqrt((hi0 - lo0) ** 2 + (hi1 - lo1) ** 2 + (hi2 - lo2) ** 2)
+    return min(m1 + math.sqrt(a2), box) <= skin and m1 + reach <= skin
 
 
 @njit

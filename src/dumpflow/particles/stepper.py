@@ -2,8 +2,9 @@
 
     0. bodies       walls and fixed particles with a prescribed motion put at time t
                     (``motion.move_bodies``)
-    1. neighbours   rebuild the Verlet lists when a particle, or a point of a moving
-                    body, moved > skin/2
+    1. neighbours   rebuild the Verlet lists when two particles, or a particle and a
+                    moving body, may have closed the skin (``neighbors.lists_hold``, tested
+                    once a particle or a body's point has moved > skin/2)
     2. contacts     contact + body forces and torques (forces.py)
     3. integrate    translation and rotation; loss and blow-up checks; the free hinges
                     turned by this step's torques (``hinge``)
@@ -19,7 +20,7 @@ from .forces import contact_forces
 from .hinge import turn_free_hinges
 from .integrator import integrate
 from .motion import mark_built, move_bodies
-from .neighbors import _build
+from .neighbors import _build, lists_hold
 
 
 @njit
@@ -32,12 +33,14 @@ def advance(nsteps, p, nl, walls, wall_hist, law_p, law_rows, material, roll_p, 
     rebuilds = 0
     n_lost = 0
     need = False
+    past = False                 # a particle has moved more than skin/2 since the last build
     for step in range(nsteps):
         # phase 0: bodies at t
         t = t0 + step * dt
-        if move_bodies(bodies, t, p.pos, p.vel, p.omega, walls) > 0.5 * skin:
-            need = True
+        reach = move_bodies(bodies, t, p.pos, p.vel, p.omega, walls)
         # phase 1: neighbours
+        if not need and (past or reach > 0.5 * skin):
+            need = not lists_hold(p.pos, p.mobile, p.active, nl.ref_pos, reach, skin)
         if need:
             nl = _build(p, nl, cell_lo, inv_h, nc, skin, walls)
             mark_built(bodies, t)
@@ -51,12 +54,14 @@ def advance(nsteps, p, nl, walls, wall_hist, law_p, law_rows, material, roll_p, 
                                          drag_k, drag_vel, drag_impulse)
         turn_free_hinges(bodies, t, dt, p, nl, gravity, drag_k, drag_vel, external)
         n_lost += new_lost
-        need = moved > 0 or new_lost > 0
+        past = moved > 0
+        need = new_lost > 0
         if bad >= 0:
             return nl, step + 1, rebuilds, n_lost, bad
     t = t0 + nsteps * dt
-    if move_bodies(bodies, t, p.pos, p.vel, p.omega, walls) > 0.5 * skin:
-        need = True
+    reach = move_bodies(bodies, t, p.pos, p.vel, p.omega, walls)
+    if not need and (past or reach > 0.5 * skin):
+        need = not lists_hold(p.pos, p.mobile, p.active, nl.ref_pos, reach, skin)
     if need:
         nl = _build(p, nl, cell_lo, inv_h, nc, skin, walls)
         mark_built(bodies, t)
