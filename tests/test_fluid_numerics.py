@@ -182,3 +182,30 @@ def test_tank_helper_is_the_hopper_tank():
     m = build_fluid(tank_case())
     assert m.water_volume() == pytest.approx(0.9 * 0.17)
     assert math.isclose(m.grid.upper[0] - m.grid.lower[0], 0.9)
+
+
+def test_momentum_means_and_ratios_are_the_divisions_they_replace_to_the_bit():
+    """The predictor's edge viscosity from stored reciprocals, and its density ratio that skips
+    the division where it is 1, give what the divisions they replaced give, bit for bit: the
+    harmonic mean of four cells (0 when a cell has no viscosity), the arithmetic mean on a wall
+    edge, min(rho / rho_f, 1)."""
+    from dumpflow.fluid.momentum import density_ratio, edge_viscosity, reciprocal
+    rng = np.random.default_rng(4)
+    # viscosities of water, air and turbulent water side by side, some cells without any
+    m = 10.0 ** rng.uniform(-5.5, 0.5, (40, 30, 4))
+    m[rng.random(m.shape) < 0.05] = 0.0
+    inv = np.empty_like(m)
+    reciprocal(m, inv)
+    assert np.array_equal(inv[m > 0], 1.0 / m[m > 0]) and np.all(np.isposinf(inv[m == 0]))
+    q = m.reshape(-1, 4)
+    iq = inv.reshape(-1, 4)
+    for (m1, m2, m3, m4), (i1, i2, i3, i4) in zip(q, iq):
+        h = 0.0 if min(m1, m2, m3, m4) <= 0.0 else 4.0 / (1.0 / m1 + 1.0 / m2 + 1.0 / m3 + 1.0 / m4)
+        assert edge_viscosity(m1, m2, m3, m4, i1, i2, i3, i4, False) == h
+        assert edge_viscosity(m1, m2, m3, m4, i1, i2, i3, i4, True) == 0.25 * (m1 + m2 + m3 + m4)
+    assert (q.min(axis=1) == 0).sum() > 10
+    # densities across the surface: water, air and the mixtures between, equal ones included
+    r = np.concatenate([rng.uniform(1.2, 1000.0, 3000), np.full(50, 1000.0), np.full(50, 1.2)])
+    rf = np.concatenate([rng.uniform(1.2, 1000.0, 3000), np.full(50, 1000.0), np.full(50, 1.2)])
+    got = np.array([density_ratio(a, b) for a, b in zip(r, rf)])
+    assert np.array_equal(got, np.minimum(r / rf, 1.0)) and (got == 1.0).sum() > 1000

@@ -26,12 +26,22 @@ divergence of the full stress with the viscosity at cells (normal stress) and
 averaged over the four cells around an edge (shear stress).  Side walls act
 through the ghost velocities (``grid.fill_velocity_ghosts``); the wall
 functions of ``turbulence.py`` through the ghost viscosities.
+
+The kernel is written for its divisions, ~50 a face as first written, which set its cost (hopper-3d's
+35,100 cells: ~100 ns a face): the harmonic means take the cells' reciprocal viscosities,
+computed once a step (``reciprocal``), a density ratio is not divided where it is 1, a zero
+source not divided at all.  Each result is the same to the bit (the same operations on the
+same operands; a reciprocal stored is the one the mean divided by).  Measured, one process,
+alternated: the 2D hopper's state at 0.35 s 0.342-0.352 -> 0.279-0.289 ms a step, a 3D dam break
+of 35,937 cells 0.83 of the time.  Taking the cross axes' arrays out of their tuples once per
+call (the axes written out, not looped over) was faster still in 3D (0.70) but, from one process
+to the next, either as fast as before or 1.6x slower on the 2D hopper: not kept.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .._numba import njit
+from .._numba import njit, njit_inline
 from .advection import face_value
 
 
@@ -54,17 +64,31 @@ def cv_face_values(params, tp, tm, u_dn2, u_dn, u_f, u_up, u_up2):
 
 
 @njit
-def edge_viscosity(m1, m2, m3, m4, at_wall):
-    """Viscosity on an edge from its four cells [Pa s]: the harmonic mean,
-    which keeps the shear stress continuous across the water-air surface
-    (layers in series: the stress air exerts on water is set by mu_air, not
-    by the mean of the two), and the arithmetic mean on a wall edge, where
-    two of the cells are ghosts that carry the wall-function viscosity."""
+def reciprocal(m, out):
+    """out = 1 / m where m > 0, +inf elsewhere (``edge_viscosity``: a cell without viscosity
+    makes its edges' harmonic mean 0)."""
+    a, b = m.reshape(-1), out.reshape(-1)
+    for q in range(a.size):
+        b[q] = 1.0 / a[q] if a[q] > 0.0 else np.inf
+
+
+@njit_inline
+def edge_viscosity(m1, m2, m3, m4, i1, i2, i3, i4, at_wall):
+    """Viscosity on an edge from its four cells [Pa s] (m; i = 1/m, ``reciprocal``): the harmonic
+    mean, which keeps the shear stress continuous across the water-air surface (layers in
+    series: the stress air exerts on water is set by mu_air, not by the mean of the two), and
+    the arithmetic mean on a wall edge, where two of the cells are ghosts that carry the
+    wall-function viscosity.  A cell of zero viscosity (i = inf) makes the mean 0."""
     if at_wall:
         return 0.25 * (m1 + m2 + m3 + m4)
-    if m1 <= 0.0 or m2 <= 0.0 or m3 <= 0.0 or m4 <= 0.0:
-        return 0.0
-    return 4.0 / (1.0 / m1 + 1.0 / m2 + 1.0 / m3 + 1.0 / m4)
+    return 4.0 / (i1 + i2 + i3 + i4)
+
+
+@njit_inline
+def density_ratio(r, rf):
+    """min(r / rf, 1), the transport's density factor; not divided where it is 1 (the bulk of
+    either fluid), the same to the bit."""
+    return 1.0 if r >= rf else r / rf
 
 
 @njit
@@ -73,15 +97,17 @@ def _pick(d, I, J, K):
 
 
 @njit
-def predictor(params, d, vel, rho_face, void_fraction_face, void_fraction_mu, rho, widths, dists, areas, open_face, g_d,
-              source, g, n, active, dt, out):
-    """u*_d on every open face of axis d (``void_fraction_mu`` = a (mu + mu_t) at cells [Pa s], ghosts filled)."""
+def predictor(params, d, vel, rho_face, void_fraction_face, void_fraction_mu, inv_mu, rho, widths, dists, areas,
+              open_face, g_d, source, g, n, active, dt, out):
+    """u*_d on every open face of axis d (``void_fraction_mu`` = a (mu + mu_t) at cells [Pa s], ghosts
+    filled; ``inv_mu`` its ``reciprocal``)."""
     nx, ny, nz = n
     gx, gy, gz = g
     U = vel[d]
     ni, nj, nk = nx + (d == 0), ny + (d == 1), nz + (d == 2)
     wd = widths[d]
     dd = dists[d]
+    mu = void_fraction_mu
     for i in range(ni):
         for j in range(nj):
             for k in range(nk):
@@ -105,15 +131,15 @@ def predictor(params, d, vel, rho_face, void_fraction_face, void_fraction_mu, rh
                         dn2 = _ix(d, d, I, J, K, -2)
                         u_up, u_dn = U[up], U[dn]
                         # transport at the two cell centres bounding the control volume
-                        tp = 0.5 * (u_f + u_up) * min(rho[I, J, K] / rf, 1.0)
-                        tm = 0.5 * (u_dn + u_f) * min(rho[lo] / rf, 1.0)
+                        tp = 0.5 * (u_f + u_up) * density_ratio(rho[I, J, K], rf)
+                        tm = 0.5 * (u_dn + u_f) * density_ratio(rho[lo], rf)
                         vp, vm = cv_face_values(params, tp, tm, U[dn2], u_dn, u_f, u_up, U[up2])
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / dd[fd]
                         # normal stress at the two cell centres, per unit mass of the face's volume:
                         # mu / max(rho_f, rho_cell) keeps a water cell from driving an air face at
                         # mu_water / rho_air (explicitly unstable)
-                        tau_hi = 2.0 * void_fraction_mu[I, J, K] / max(rf, rho[I, J, K]) * (u_up - u_f) / wd[fd]
-                        tau_lo = 2.0 * void_fraction_mu[lo] / max(rf, rho[lo]) * (u_f - u_dn) / wd[fd - 1]
+                        tau_hi = 2.0 * mu[I, J, K] / max(rf, rho[I, J, K]) * (u_up - u_f) / wd[fd]
+                        tau_lo = 2.0 * mu[lo] / max(rf, rho[lo]) * (u_f - u_dn) / wd[fd - 1]
                         visc += (tau_hi - tau_lo) / dd[fd]
                     else:
                         Ue = vel[e]
@@ -129,19 +155,22 @@ def predictor(params, d, vel, rho_face, void_fraction_face, void_fraction_mu, rh
                         lo_dn = _ix(d, e, lo[0], lo[1], lo[2], -1)
                         r_p = 0.25 * (rho[I, J, K] + rho[lo] + rho[hi_up] + rho[lo_up])
                         r_m = 0.25 * (rho[I, J, K] + rho[lo] + rho[dn] + rho[lo_dn])
-                        tp = (w_lo * Ue[lo_up] + w_hi * Ue[hi_up]) / (w_lo + w_hi) * min(r_p / rf, 1.0)
-                        tm = (w_lo * Ue[lo] + w_hi * Ue[I, J, K]) / (w_lo + w_hi) * min(r_m / rf, 1.0)
+                        tp = (w_lo * Ue[lo_up] + w_hi * Ue[hi_up]) / (w_lo + w_hi) * density_ratio(r_p, rf)
+                        tm = (w_lo * Ue[lo] + w_hi * Ue[I, J, K]) / (w_lo + w_hi) * density_ratio(r_m, rf)
                         u_up, u_dn = U[up], U[dn]
                         vp, vm = cv_face_values(params, tp, tm, U[dn2], u_dn, u_f, u_up, U[up2])
                         adv += ((tp * vp - tm * vm) - u_f * (tp - tm)) / we
                         # shear stress on the two edges bounding the control volume along e
-                        mu_p = edge_viscosity(void_fraction_mu[I, J, K], void_fraction_mu[lo], void_fraction_mu[hi_up], void_fraction_mu[lo_up],
-                                              fe + 1 == g[e] + n[e])
-                        mu_m = edge_viscosity(void_fraction_mu[I, J, K], void_fraction_mu[lo], void_fraction_mu[dn], void_fraction_mu[lo_dn],
-                                              fe == g[e])
+                        mu_p = edge_viscosity(mu[I, J, K], mu[lo], mu[hi_up], mu[lo_up], inv_mu[I, J, K],
+                                              inv_mu[lo], inv_mu[hi_up], inv_mu[lo_up], fe + 1 == g[e] + n[e])
+                        mu_m = edge_viscosity(mu[I, J, K], mu[lo], mu[dn], mu[lo_dn], inv_mu[I, J, K],
+                                              inv_mu[lo], inv_mu[dn], inv_mu[lo_dn], fe == g[e])
                         de = dists[e]
                         tau_p = mu_p * ((u_up - u_f) / de[fe + 1] + (Ue[hi_up] - Ue[lo_up]) / dd[fd])
                         tau_m = mu_m * ((u_f - u_dn) / de[fe] + (Ue[I, J, K] - Ue[lo]) / dd[fd])
                         visc += (tau_p - tau_m) / (we * rf)
-                ra = rf * void_fraction_face[I, J, K]
-                out[I, J, K] = u_f + dt * (-adv + visc / void_fraction_face[I, J, K] + g_d + source[I, J, K] / ra)
+                acc = -adv + visc / void_fraction_face[I, J, K] + g_d
+                src = source[I, J, K]
+                if src != 0.0:                      # no particles near: nothing to divide
+                    acc += src / (rf * void_fraction_face[I, J, K])
+                out[I, J, K] = u_f + dt * acc

@@ -23,6 +23,7 @@ class FluidState:
         self.mu = grid.cells(0.0)
         self.mu_t = grid.cells(0.0)
         self.void_fraction_mu = grid.cells(0.0)
+        self.inv_void_fraction_mu = grid.cells(np.inf)     # 1 / void_fraction_mu (momentum.reciprocal)
         self.k = grid.cells(0.0)
         self.eps = grid.cells(1.0)
         self.work = {name: grid.cells(0.0) for name in ("adv_k", "adv_e", "s2", "k_new", "e_new", "indicator")}

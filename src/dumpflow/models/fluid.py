@@ -27,7 +27,7 @@ import numpy as np
 from ..errors import SimulationDiverged
 from ..fluid.advection import Upwind
 from ..fluid.free_surface import THINCVOF
-from ..fluid.momentum import predictor
+from ..fluid.momentum import predictor, reciprocal
 from ..fluid.pressure import MultigridPCG, PressureProblem
 from ..fluid.properties import Fluids, face_average, face_density, mixture_cells
 from ..fluid.state import FluidState
@@ -249,6 +249,7 @@ class FluidModel(PhasedModel):
         np.multiply(s.mu + s.mu_t, s.void_fraction, out=s.void_fraction_mu)      # a mu_eff [Pa s]
         fill_scalar_ghosts(s.void_fraction_mu, self._g, self._n)
         self.turbulence.wall_viscosity(s, gr, s.void_fraction_mu)
+        reciprocal(s.void_fraction_mu, s.inv_void_fraction_mu)                  # the edges' harmonic means
 
     def _fill_velocity_ghosts(self, vel):
         for d in range(3):
@@ -261,7 +262,8 @@ class FluidModel(PhasedModel):
         active = np.array(gr.active)
         for d in range(3):
             if gr.active[d]:
-                predictor(self._scheme, d, s.vel, s.rho_face[d], s.void_fraction_face[d], s.void_fraction_mu, s.rho, tuple(gr.width),
+                predictor(self._scheme, d, s.vel, s.rho_face[d], s.void_fraction_face[d], s.void_fraction_mu,
+                          s.inv_void_fraction_mu, s.rho, tuple(gr.width),
                           tuple(gr.dist), tuple(gr.area), gr.open_face[d], float(s.gravity[d]), s.source[d],
                           self._g, self._n, active, dt, s.ustar[d])
 
