@@ -148,21 +148,26 @@ def test_neighbor_list_matches_brute_force_and_keeps_history():
     pairs = {tuple(sorted(ij)) if p.mobile[ij[1]] else ij for ij in zip(owner, nl.index)}
     assert len(owned) == len(set(owned)) == len(pairs)
     assert {tuple(sorted(ij)) if p.mobile[ij[1]] else ij for ij in owned} == pairs
+    # the history and the last step's force buffer (the contact network's source) move with
+    # their pair to its new entry; a new pair starts from zeros
     nl.history[:] = rng.normal(size=nl.history.shape)
-    before = {(i, j): nl.history[s].copy() for i in range(len(p))
+    nl.pair[:] = rng.normal(size=nl.pair.shape)
+    before = {(i, j): (nl.history[s].copy(), nl.pair[s].copy()) for i in range(len(p))
               for s, j in zip(range(nl.offsets[i], nl.offsets[i + 1]), nl.index[nl.offsets[i]:nl.offsets[i + 1]])}
     p.pos += rng.normal(0, 1e-4, p.pos.shape)        # move, then rebuild
     nl2 = grid.build(p.arrays(), nl, walls)
-    kept = 0
+    kept = new = 0
     for i in range(len(p)):
         for s in range(nl2.offsets[i], nl2.offsets[i + 1]):
             j = nl2.index[s]
             if (i, j) in before:
-                assert np.array_equal(nl2.history[s], before[(i, j)])
+                assert np.array_equal(nl2.history[s], before[(i, j)][0])
+                assert np.array_equal(nl2.pair[s], before[(i, j)][1])
                 kept += 1
             else:
-                assert np.all(nl2.history[s] == 0.0)
-    assert kept > 1000
+                assert np.all(nl2.history[s] == 0.0) and np.all(nl2.pair[s] == 0.0)
+                new += 1
+    assert kept > 1000 and new > 10
 
 
 def test_lists_hold_only_while_no_unlisted_pair_or_wall_can_touch():

@@ -248,10 +248,14 @@ def _sort_row(index, a, b):
 
 
 @njit_inline
-def _carry_history(i, index, offsets, history, old):
-    """The tangential history of i's contacts that persist, from the old list to the new
-    (both in index order: one merge, the old row's length and the new's; an old row out of
-    order, as no build writes now, is searched entry by entry)."""
+def _carry_history(i, index, offsets, history, pair, old):
+    """The tangential history of i's contacts that persist, and their force buffer (``pair``),
+    from the old list to the new (both in index order: one merge, the old row's length and the
+    new's; an old row out of order, as no build writes now, is searched entry by entry).  The
+    force kernel writes every entry's buffer before it reads one, so carrying it changes no
+    step; it keeps the last step's contact network (``diagnostics.contacts``) whole across a
+    rebuild: a build left it empty, and so two of the 2D hopper's six snapshot figures showed
+    no contact at all."""
     a, b = old.offsets[i], old.offsets[i + 1]
     ordered = True
     for t in range(a + 1, b):
@@ -269,6 +273,8 @@ def _carry_history(i, index, offsets, history, old):
             history[s, 0] = old.history[t, 0]
             history[s, 1] = old.history[t, 1]
             history[s, 2] = old.history[t, 2]
+            for c in range(pair.shape[1]):
+                pair[s, c] = old.pair[t, c]
 
 
 @njit_parallel
@@ -347,9 +353,10 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
                 ib -= 1
             w -= 1
     history = np.zeros((offsets[n], 3))
+    pair = np.zeros((offsets[n], old.pair.shape[1]))
     for i in prange(n):
         if offsets[i + 1] > offsets[i]:
-            _carry_history(i, index, offsets, history, old)
+            _carry_history(i, index, offsets, history, pair, old)
     dummy = np.zeros(1, np.int64)
     wcounts = np.zeros(n + 1, np.int64)
     near = np.zeros(n, np.int64)
@@ -363,8 +370,7 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
     for i in prange(n):
         if wcounts[i + 1] > wcounts[i]:
             _scan_walls(i, p, walls, box, skin, wall_index, wcounts[i], near[i])
-    return NeighborList(offsets, index, history, p.pos.copy(), wcounts, wall_index, mirror,
-                        np.zeros((offsets[n], old.pair.shape[1])), own_offsets, own)
+    return NeighborList(offsets, index, history, p.pos.copy(), wcounts, wall_index, mirror, pair, own_offsets, own)
 
 
 class CellGrid:
