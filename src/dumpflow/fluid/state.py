@@ -26,5 +26,6 @@ class FluidState:
         self.inv_void_fraction_mu = grid.cells(np.inf)     # 1 / void_fraction_mu (momentum.reciprocal)
         self.k = grid.cells(0.0)
         self.eps = grid.cells(1.0)
-        self.work = {name: grid.cells(0.0) for name in ("adv_k", "adv_e", "s2", "k_new", "e_new", "indicator")}
+        self.work = {name: grid.cells(0.0) for name in ("adv_k", "adv_e", "s2", "k_new", "e_new", "indicator",
+                                                       "nu", "nu_t")}
         self.work["flux"] = tuple(np.zeros(grid.face_shape(d)) for d in range(3))

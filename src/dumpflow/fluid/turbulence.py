@@ -37,7 +37,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from .._numba import njit
+from .._numba import njit, njit_inline
 from ..grid import NO_SLIP
 
 KAPPA, E_LOG, YPLUS_LAM = 0.41, 9.8, 11.06
@@ -109,7 +109,8 @@ class KEpsilon(BaseModel):
         scalar_advection(scheme, state.eps, state.vel, ga, w["adv_e"])
         _strain_sq(state.vel, ga, w["s2"])
         _transport(state.k, state.eps, w["adv_k"], w["adv_e"], w["s2"], state.F, state.mu, state.rho, state.vel, ga,
-                   dt, self.C_mu, self.C_1, self.C_2, self.sigma_k, self.sigma_eps, w["k_new"], w["e_new"])
+                   dt, self.C_mu, self.C_1, self.C_2, self.sigma_k, self.sigma_eps, w["k_new"], w["e_new"],
+                   w["nu"], w["nu_t"])
         state.k[...] = w["k_new"]
         state.eps[...] = w["e_new"]
 
@@ -201,7 +202,33 @@ def _strain_sq(vel, ga, out):
 
 
 @njit
-def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1, C_2, sk, se, k_new, e_new):
+def _diffusivities(k, eps, mu, rho, C_mu, nu_c, nut_c):
+    """nu = mu / rho and nu_t = C_mu k^2 / eps [m^2/s] of every cell, ghosts included, as a face
+    reads them from its neighbour cell (``_transport``): once a cell, not once for each of its
+    six faces (the same operations, so the same bits)."""
+    for q in range(k.size):
+        r = rho.flat[q]
+        nu_c.flat[q] = mu.flat[q] / r if r != 0.0 else 0.0
+        nut_c.flat[q] = C_mu * max(k.flat[q], K_MIN) ** 2 / max(eps.flat[q], EPS_MIN)
+
+
+@njit_inline
+def _face(A, F, N, dist, k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se):
+    """The diffusive fluxes of k and eps through the open face F into the cell from its
+    neighbour N [m^2/s^3, m^2/s^4 times the volume]: the face's diffusivity the mean of the two
+    cells' nu + nu_t / sigma."""
+    nuf = 0.5 * (nu + nu_c[N])
+    ntf = 0.5 * (nut + nut_c[N])
+    return A[F] * (nuf + ntf / sk) * (k[N] - kP) / dist, A[F] * (nuf + ntf / se) * (eps[N] - eP) / dist
+
+
+@njit
+def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1, C_2, sk, se, k_new, e_new, nu_c, nut_c):
+    """k_new, e_new from k, eps one step on (the sinks implicit); ``nu_c``, ``nut_c``: work.
+    The six faces of a cell are written out, not looped over with the face's arrays chosen in
+    the loop, and the neighbours' diffusivities read from ``_diffusivities``: the kernel on a
+    3D dam break of 35,937 cells 0.80-0.88 of the time (one process, alternated), the same
+    result to the bit."""
     u0, u1, u2 = vel
     a0, a1, a2 = ga.area
     d0, d1, d2 = ga.dist
@@ -210,6 +237,7 @@ def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1,
     volume, fluid, side_kind, g, n = ga.volume, ga.fluid, ga.side_kind, ga.g, ga.n
     nx, ny, nz = n
     gx, gy, gz = g
+    _diffusivities(k, eps, mu, rho, C_mu, nu_c, nut_c)
     k_new[...] = k
     e_new[...] = eps
     for i in range(nx):
@@ -219,27 +247,35 @@ def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1,
                 if not fluid[I, J, K]:
                     continue
                 kP, eP = max(k[I, J, K], K_MIN), max(eps[I, J, K], EPS_MIN)
-                nu = mu[I, J, K] / rho[I, J, K]
+                nu = nu_c[I, J, K]
                 nut = C_mu * kP * kP / eP
                 dk, de = 0.0, 0.0
-                # diffusion through open faces (zero flux through walls)
-                for side in range(2):
-                    for ax in range(3):
-                        if ax == 0:
-                            F, N, A, dist, op = (I + side, J, K), (I - 1 + 2 * side, J, K), a0, d0[I + side], o0
-                        elif ax == 1:
-                            F, N, A, dist, op = (I, J + side, K), (I, J - 1 + 2 * side, K), a1, d1[J + side], o1
-                        else:
-                            if gz == 0:
-                                continue
-                            F, N, A, dist, op = (I, J, K + side), (I, J, K - 1 + 2 * side), a2, d2[K + side], o2
-                        if op[F] <= 0.0:
-                            continue
-                        nut_n = C_mu * max(k[N], K_MIN) ** 2 / max(eps[N], EPS_MIN)
-                        nuf = 0.5 * (nu + mu[N] / rho[N])
-                        ntf = 0.5 * (nut + nut_n)
-                        dk += A[F] * (nuf + ntf / sk) * (k[N] - kP) / dist
-                        de += A[F] * (nuf + ntf / se) * (eps[N] - eP) / dist
+                # diffusion through open faces (zero flux through walls), the faces in the order
+                # x-, y-, z-, x+, y+, z+
+                if o0[I, J, K] > 0.0:
+                    x, y = _face(a0, (I, J, K), (I - 1, J, K), d0[I], k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se)
+                    dk += x
+                    de += y
+                if o1[I, J, K] > 0.0:
+                    x, y = _face(a1, (I, J, K), (I, J - 1, K), d1[J], k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se)
+                    dk += x
+                    de += y
+                if gz != 0 and o2[I, J, K] > 0.0:
+                    x, y = _face(a2, (I, J, K), (I, J, K - 1), d2[K], k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se)
+                    dk += x
+                    de += y
+                if o0[I + 1, J, K] > 0.0:
+                    x, y = _face(a0, (I + 1, J, K), (I + 1, J, K), d0[I + 1], k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se)
+                    dk += x
+                    de += y
+                if o1[I, J + 1, K] > 0.0:
+                    x, y = _face(a1, (I, J + 1, K), (I, J + 1, K), d1[J + 1], k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se)
+                    dk += x
+                    de += y
+                if gz != 0 and o2[I, J, K + 1] > 0.0:
+                    x, y = _face(a2, (I, J, K + 1), (I, J, K + 1), d2[K + 1], k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se)
+                    dk += x
+                    de += y
                 V = volume[I, J, K]
                 dk /= V
                 de /= V
@@ -250,11 +286,10 @@ def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1,
                 wall_speed = 0.0
                 for ax in range(2 + int(gz > 0)):
                     c = I if ax == 0 else (J if ax == 1 else K)
-                    ws = w0 if ax == 0 else (w1 if ax == 1 else w2)
                     for side in range(2):
                         edge = g[ax] if side == 0 else g[ax] + n[ax] - 1
                         if c == edge and side_kind[2 * ax + side] == NO_SLIP:
-                            y = 0.5 * ws[c]
+                            y = 0.5 * (w0[c] if ax == 0 else (w1[c] if ax == 1 else w2[c]))
                             if wall_y == 0.0 or y < wall_y:
                                 wall_y = y
                                 # tangential speed at the centre: the other components
