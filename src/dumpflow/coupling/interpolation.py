@@ -119,8 +119,12 @@ def face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat, idx, w)
     and down each, twice a particle (the hopper's exchange, reaction and void fraction
     0.74 -> 0.61 s a run, three alternated pairs, bitwise the same)."""
     gx, gy, gz = g
-    i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(fx if d == 0 else cx, fy if d == 1 else cy,
-                                                        fz if d == 2 else cz, x, y, z, flat)
+    if d == 0:                  # each axis's nodes named, not chosen as arrays (a reference count each)
+        i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(fx, cy, cz, x, y, z, flat)
+    elif d == 1:
+        i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(cx, fy, cz, x, y, z, flat)
+    else:
+        i0, i1, wx, j0, j1, wy, k0, k1, wz = point_weights(cx, cy, fz, x, y, z, flat)
     q = 0
     tot = 0.0
     for a, wa in ((i0, 1.0 - wx), (i1, wx)):
@@ -132,6 +136,6 @@ def face_stencil(d, x, y, z, cx, cy, cz, fx, fy, fz, g, open_face, flat, idx, w)
                 w[q] = ww
                 tot += ww
                 q += 1
-    if tot > 0.0:
+    if tot > 0.0 and tot != 1.0:    # w / 1.0 is w to the bit: none where the weights sum to 1 exactly
         for q in range(8):
             w[q] /= tot
