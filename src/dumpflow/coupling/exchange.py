@@ -148,8 +148,8 @@ def pressure_gradient(p, d, pdist, open_face, g, n, out):
     for i in range(nx + (d == 0)):
         for j in range(ny + (d == 1)):
             for k in range(nz + (d == 2)):
-                I, J, K = i + gx, j + gy, k + gz
+                I, J, K = np.uint64(i + gx), np.uint64(j + gy), np.uint64(k + gz)   # no wraparound
                 if open_face[I, J, K] <= 0.0:
                     continue
                 idx = I if d == 0 else (J if d == 1 else K)
-                out[I, J, K] = face_gradient(p, d, i, j, k, n, pdist[idx])
+                out[I, J, K] = face_gradient(p, d, i, j, k, nx, ny, nz, pdist[idx])
