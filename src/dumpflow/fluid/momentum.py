@@ -27,8 +27,8 @@ averaged over the four cells around an edge (shear stress).  Side walls act
 through the ghost velocities (``grid.fill_velocity_ghosts``); the wall
 functions of ``turbulence.py`` through the ghost viscosities.
 
-The kernel is written for its divisions, ~50 a face as first written, which set its cost (hopper-3d's
-35,100 cells: ~100 ns a face): the harmonic means take the cells' reciprocal viscosities,
+The kernel is written for its divisions, ~50 a face as first written, which set its cost
+(hopper-3d's 35,100 cells: ~100 ns a face): the harmonic means take the cells' reciprocal viscosities,
 computed once a step (``reciprocal``), a density ratio is not divided where it is 1, a zero
 source not divided at all.  Each result is the same to the bit (the same operations on the
 same operands; a reciprocal stored is the one the mean divided by).  Measured, one process,

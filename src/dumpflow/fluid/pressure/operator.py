@@ -115,8 +115,8 @@ def face_gradient(p, d, i, j, k, nx, ny, nz, pdist_f):
     face), the grid's size as numbers (read from an array, the bounds were loaded again at every
     face: the array may alias the loop's output) and the cells read with unsigned indices once
     their bounds are tested (a signed index makes Numba wrap a negative one around).
-    hopper-3d's pressure gradients on its 110,000 faces 1.9-2.2 -> 0.21-0.23 ms a step, the same
-    to the bit."""
+    hopper-3d's pressure gradients on its 110,000 faces 1.9-2.2 -> 0.21-0.36 ms a step (one
+    process, alternated, two noisy readings), the same to the bit."""
     U = np.uint64
     hi = i < nx and j < ny and k < nz
     lo = (i > 0 or d != 0) and (j > 0 or d != 1) and (k > 0 or d != 2)
