@@ -248,7 +248,7 @@ def _sort_row(index, a, b):
 
 
 @njit_inline
-def _carry_history(i, index, offsets, history, pair, old):
+def _carry_pairs(i, index, offsets, history, pair, old):
     """The tangential history of i's contacts that persist, and their force buffer (``pair``),
     from the old list to the new (both in index order: one merge, the old row's length and the
     new's; an old row out of order, as no build writes now, is searched entry by entry).  The
@@ -356,7 +356,7 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
     pair = np.zeros((offsets[n], old.pair.shape[1]))
     for i in prange(n):
         if offsets[i + 1] > offsets[i]:
-            _carry_history(i, index, offsets, history, pair, old)
+            _carry_pairs(i, index, offsets, history, pair, old)
     dummy = np.zeros(1, np.int64)
     wcounts = np.zeros(n + 1, np.int64)
     near = np.zeros(n, np.int64)
