@@ -26,16 +26,25 @@ The history arrays are taken out of the neighbour-list tuple before the
 parallel loop and written element by element: writing them through the
 tuple attribute inside ``prange`` was silently lost (found by the
 tangential-history test).
+
+The list entries and the walls are read with unsigned indices (``U``): a signed index makes
+Numba wrap a negative one around, a shift, mask and add at every read.  On settle-slab's
+settled bed (1,508 pairs, one thread) the pair pass took 0.90-0.92 and the sum pass 0.93 of the
+time, the same to the bit.
 """
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from .._numba import njit_inline, njit_parallel, prange
 from .contact_laws import contact_law, law_row
 from .dashpot import ACTIVE, RATES, dashpot_scales, read_two, write_two
 from .tangential import rolling_torque, tangential_force
 from .walls import wall_direction
+
+U = np.uint64
 
 
 @njit_inline
@@ -111,10 +120,11 @@ def contact_forces(p, nl, walls, wall_hist, law_p, law_rows, material, roll_p, d
         rates_i = read_two(dp, rates, i, RATES)
         mob_i = _mobility(p, i)
         for q in range(own_offsets[i], own_offsets[i + 1]):
-            s = own[q]
-            j = index[s]
-            t = mirror[s]                        # j's entry for i, or -1 (j fixed or unlisted)
-            live_j = t >= 0 and p.mobile[j] and p.active[j]
+            s = U(own[q])                        # unsigned: no wraparound of a negative index
+            j = U(index[s])
+            mj = mirror[s]                       # j's entry for i, or -1 (j fixed or unlisted)
+            live_j = mj >= 0 and p.mobile[j] and p.active[j]
+            t = U(mj if mj >= 0 else 0)          # used only where live_j
             if not live_i:                       # a lost particle: its partner sees no contact
                 if live_j:
                     _clear(hist, pair, dp, t)
@@ -160,7 +170,8 @@ def contact_forces(p, nl, walls, wall_hist, law_p, law_rows, material, roll_p, d
         fx = fy = fz = 0.0
         tx = ty = tz = 0.0
         sum_cn = sum_ct = 0.0
-        for s in range(offsets[i], offsets[i + 1]):
+        for e in range(offsets[i], offsets[i + 1]):
+            s = U(e)
             fx += pair[s, 0]
             fy += pair[s, 1]
             fz += pair[s, 2]
@@ -173,7 +184,7 @@ def contact_forces(p, nl, walls, wall_hist, law_p, law_rows, material, roll_p, d
         rates_i = read_two(dp, rates, i, RATES)
         mob_i = _mobility(p, i)
         for s in range(wall_offsets[i], wall_offsets[i + 1]):
-            w = wall_index[s]
+            w = U(wall_index[s])
             if not walls.enabled[w]:
                 wall_hist[i, w, 0] = 0.0
                 wall_hist[i, w, 1] = 0.0
