@@ -7,7 +7,7 @@ follow to the bit): points at the nodes themselves, off the axis, and NaN includ
 import numpy as np
 import pytest
 
-from dumpflow.coupling.interpolation import _cell_of, axis_weights, face_and_centre_weights
+from dumpflow.coupling.interpolation import _cell_of, axis_weights, face_and_centre_weights, uniform_scale
 
 AXES = {
     "uniform": np.linspace(-0.45, 0.45, 91),
@@ -30,7 +30,7 @@ def test_the_cell_of_a_point_is_the_binary_searchs(axis):
     rng = np.random.default_rng(3)
     for x in _points(f, rng):
         want = min(max(int(np.searchsorted(f, x, side="right")) - 1, 0), len(f) - 2)
-        assert _cell_of(f, x) == want, x
+        assert _cell_of(f, x, uniform_scale(f)) == want, x
 
 
 @pytest.mark.parametrize("axis", AXES)
@@ -53,7 +53,7 @@ def test_node_weights_are_those_of_numpys_search(axis):
 def test_a_nan_point_gets_a_cell_of_the_grid():
     # int(NaN) is undefined in the compiled guess: the range test must send it to the search
     for f in AXES.values():
-        assert 0 <= _cell_of(f, np.nan) <= len(f) - 2
+        assert 0 <= _cell_of(f, np.nan, uniform_scale(f)) <= len(f) - 2
 
 
 @pytest.mark.parametrize("axis", AXES)
@@ -62,7 +62,7 @@ def test_face_and_centre_weights_interpolate_a_linear_field_exactly(axis):
     c = 0.5 * (f[1:] + f[:-1])
     rng = np.random.default_rng(5)
     for x in rng.uniform(c[0], c[-1], 500):
-        i0, i1, wi, j0, j1, wj = face_and_centre_weights(f, c, x)
+        i0, i1, wi, j0, j1, wj = face_and_centre_weights(f, c, x, uniform_scale(f))
         assert f[i0] <= x <= f[i1] and c[j0] <= x <= c[j1]
         assert (1 - wi) * f[i0] + wi * f[i1] == pytest.approx(x, abs=1e-15)
         assert (1 - wj) * c[j0] + wj * c[j1] == pytest.approx(x, abs=1e-15)

@@ -43,8 +43,19 @@ def axis_weights(coords, x):
 
 
 @njit_inline
-def _cell_of(f, x):
-    """The cell i with f[i] <= x < f[i+1] on the faces f, clamped to [0, len(f) - 2].
+def uniform_scale(f):
+    """(len(f) - 1) / (f[-1] - f[0]) [1/m]: the cells per metre of a uniform grid on the faces f, the
+    factor of ``_cell_of``'s first guess.  Computed once by a loop over many points, not at each
+    point: the loop writes arrays that may alias f, so the compiler did not hoist the division
+    (the 2D hopper's 38,000 markers 5.2-6.1 -> 4.5-4.9 ms a step, the same to the bit)."""
+    n = len(f) - 1
+    return n / (f[n] - f[0])
+
+
+@njit_inline
+def _cell_of(f, x, scale):
+    """The cell i with f[i] <= x < f[i+1] on the faces f, clamped to [0, len(f) - 2];
+    ``scale`` = ``uniform_scale(f)``.
 
     A binary search without branches (each halving's step is a product, not a jump: the
     branch was as random as the point): with the interpolation inlined into its callers
@@ -57,7 +68,7 @@ def _cell_of(f, x):
     6.96 -> 4.13 ms; its run with markers 5.4-6.0 -> 4.3-5.0 s, three alternated pairs; the
     same markers and fluid to the bit)."""
     n = len(f) - 1
-    guess = int((x - f[0]) * (n / (f[n] - f[0])))
+    guess = int((x - f[0]) * scale)
     if 0 <= guess < n and f[guess] <= x < f[guess + 1]:
         return guess
     base = 0
@@ -70,13 +81,13 @@ def _cell_of(f, x):
 
 
 @njit_inline
-def face_and_centre_weights(f, c, x):
+def face_and_centre_weights(f, c, x, scale):
     """``axis_weights`` of x on both the faces f and the centres c of one axis, from one
-    search: (i0, i1, wi) on the faces, (j0, j1, wj) on the centres.  The staggered
+    search (``scale`` = ``uniform_scale(f)``): (i0, i1, wi) on the faces, (j0, j1, wj) on the centres.  The staggered
     velocity needs both for every component; one search instead of two per component
     made the markers 1.7x faster (2D hopper, 38,000 markers: 12.5 -> 7.3 ms a step)."""
     n = len(c)
-    i = _cell_of(f, x)
+    i = _cell_of(f, x, scale)
     if x <= f[0]:
         i0, i1, wi = 0, 0, 0.0
     elif x >= f[n]:

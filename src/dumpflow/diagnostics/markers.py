@@ -17,7 +17,7 @@ import numpy as np
 from concurrent.futures import Future, ThreadPoolExecutor
 
 from .._numba import njit, njit_inline
-from ..coupling.interpolation import face_and_centre_weights
+from ..coupling.interpolation import face_and_centre_weights, uniform_scale
 
 
 @njit_inline
@@ -36,17 +36,18 @@ def trilinear(u, i0, i1, wi, j0, j1, wj, k0, k1, wk, gx, gy, gz, flat):
 
 
 @njit_inline
-def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
+def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat, scale):
     """The water velocity at a point, each component linear between its own faces
-    (u0 on x faces and y, z centres, ...); one search per axis serves all three."""
+    (u0 on x faces and y, z centres, ...); one search per axis serves all three;
+    ``scale`` the three axes' ``uniform_scale`` of their faces."""
     gx, gy, gz = g[0], g[1], g[2]
-    fi0, fi1, fwi, ci0, ci1, cwi = face_and_centre_weights(fx, cx, x)
-    fj0, fj1, fwj, cj0, cj1, cwj = face_and_centre_weights(fy, cy, y)
+    fi0, fi1, fwi, ci0, ci1, cwi = face_and_centre_weights(fx, cx, x, scale[0])
+    fj0, fj1, fwj, cj0, cj1, cwj = face_and_centre_weights(fy, cy, y, scale[1])
     if flat:
         fk0 = fk1 = ck0 = ck1 = 0
         fwk = cwk = 0.0
     else:
-        fk0, fk1, fwk, ck0, ck1, cwk = face_and_centre_weights(fz, cz, z)
+        fk0, fk1, fwk, ck0, ck1, cwk = face_and_centre_weights(fz, cz, z, scale[2])
     a0 = trilinear(u0, fi0, fi1, fwi, cj0, cj1, cwj, ck0, ck1, cwk, gx, gy, gz, flat)
     a1 = trilinear(u1, ci0, ci1, cwi, fj0, fj1, fwj, ck0, ck1, cwk, gx, gy, gz, flat)
     a2 = 0.0 if flat else trilinear(u2, ci0, ci1, cwi, cj0, cj1, cwj, fk0, fk1, fwk, gx, gy, gz, flat)
@@ -56,11 +57,12 @@ def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
 @njit
 def advect_markers(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
     """Heun's step for every marker, clamped to the grid."""
+    scale = (uniform_scale(fx), uniform_scale(fy), uniform_scale(fz))
     for m in range(pos.shape[0]):
         x, y, z = pos[m, 0], pos[m, 1], pos[m, 2]
-        a0, a1, a2 = velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat)
+        a0, a1, a2 = velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat, scale)
         b0, b1, b2 = velocity_at(x + dt * a0, y + dt * a1, z + dt * a2, u0, u1, u2,
-                                 cx, cy, cz, fx, fy, fz, g, flat)
+                                 cx, cy, cz, fx, fy, fz, g, flat, scale)
         pos[m, 0] = min(max(x + 0.5 * dt * (a0 + b0), fx[0]), fx[-1])
         pos[m, 1] = min(max(y + 0.5 * dt * (a1 + b1), fy[0]), fy[-1])
         pos[m, 2] = min(max(z + 0.5 * dt * (a2 + b2), fz[0]), fz[-1])

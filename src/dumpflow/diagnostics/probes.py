@@ -253,12 +253,13 @@ class PointProbe(Probe):
         return {f"point_{self.name}_{a}_m": (v, "m", f"{a} of point {self.name}") for a, v in zip("xyz", self.at)}
 
     def sample(self, model):
-        from ..coupling.interpolation import cic_grid, point_weights
+        from ..coupling.interpolation import cic_grid, point_weights, uniform_scale
         from .markers import trilinear, velocity_at
         f = model.fluid
         c = cic_grid(f.grid)
         x, y, z = self.at
-        u = velocity_at(x, y, z, *f.state.vel, c.cx, c.cy, c.cz, c.fx, c.fy, c.fz, c.g, c.flat)
+        scale = (uniform_scale(c.fx), uniform_scale(c.fy), uniform_scale(c.fz))
+        u = velocity_at(x, y, z, *f.state.vel, c.cx, c.cy, c.cz, c.fx, c.fy, c.fz, c.g, c.flat, scale)
         # the pressure lives at the cell centres, without ghosts
         pv = trilinear(f.problem.p, *point_weights(c.cx, c.cy, c.cz, x, y, z, c.flat), 0, 0, 0, c.flat)
         return [float(v) for v in u[:len(self.comps)]] + [float(pv)]
