@@ -16,8 +16,9 @@ Rows (each figure measured in this job, on this machine; a peer beside us in the
 * ``hopper-3d``, 1 s: run time <= 30 s (``--quick``: 0.2 s simulated, scaled).
 * ``settle-box`` (6,100 beads) and ``settle-slab`` (660), 1 s, one core each, against LIGGGHTS
   3.8 with contacts that never pull (``benchmarks/bench_settle.py``, ``../shared/peers``):
-  particle-steps/s ratio >= 1.5 and >= 2 (settle-slab the faster of three runs of each), and the
-  settled bed (h99, solid fraction) beside it.
+  particle-steps/s ratio >= 1.5 and >= 2 (settle-slab the faster of three runs of each; settle-box
+  LIGGGHTS between two runs of ours, our slower counted), and the settled bed (h99, solid
+  fraction) beside it.
 * ``dam-break-obstacle``: whole command against interFoam's own process on the tutorial
   (``benchmarks/bench_dambreak.py``), the fastest of three runs of each: ratio >= 4; and beside
   one busy process: slowdown <= 2.2x.
@@ -172,21 +173,29 @@ def settle_rows(rows, work, args):
     end = 0.2 if args.quick else 1.0
     for case, target in (("settle-box", 1.5), ("settle-slab", 2.0)):
         # settle-slab's runs are seconds long: the faster of three for each code (its ratio was
-        # 1.36, 1.60, 1.34 in three jobs of one day with one run each); settle-box's LIGGGHTS run
-        # is ~2 min, once
-        n = 3 if case == "settle-slab" else 1
-        ours = max((bs.run_dumpflow(case, end, work / f"{case}-{i}") for i in range(n)), key=lambda r: r["rate"])
-        peer = None
-        if not args.no_peer:
-            peers = [bs.run_liggghts(case, end, "on", work / f"peers-{i}") for i in range(n)]
-            peer = max((p for p in peers if p is not None), key=lambda r: r["rate"], default=None)
+        # 1.36, 1.60, 1.34 in three jobs of one day with one run each).  settle-box's runs are ~2 min
+        # each: LIGGGHTS once, between two runs of ours, and the ratio of our slower run, with both
+        # ratios printed (one run each, minutes apart, gave 1.26-2.05 from job to job on 2026-12-21,
+        # while alternated runs of two builds of ours agreed within 7 %).
+        if case == "settle-slab":
+            ours = max((bs.run_dumpflow(case, end, work / f"{case}-{i}") for i in range(3)), key=lambda r: r["rate"])
+            peers = [] if args.no_peer else [bs.run_liggghts(case, end, "on", work / f"peers-{i}") for i in range(3)]
+            ours_all = [ours]
+        else:
+            first = bs.run_dumpflow(case, end, work / f"{case}-0")
+            peers = [] if args.no_peer else [bs.run_liggghts(case, end, "on", work / "peers-0")]
+            ours_all = [first] + ([bs.run_dumpflow(case, end, work / f"{case}-1")] if peers else [])
+            ours = min(ours_all, key=lambda r: r["rate"])
+        peer = max((p for p in peers if p is not None), key=lambda r: r["rate"], default=None)
         if peer is None:
             row(rows, f"{case} ({end:g} s)", "particle-steps/s, one core", f"{ours['rate']:.3g}",
                 "LIGGGHTS not run", "", f">= {target}x", False)
             continue
         ratio = ours["rate"] / peer["rate"]
+        each = ", ".join(f"{r['rate'] / peer['rate']:.2f}" for r in ours_all)
+        both = "" if len(ours_all) == 1 else f" (runs before and after LIGGGHTS: {each})"
         row(rows, f"{case} ({end:g} s)", "particle-steps/s, one core", f"{ours['rate']:.3g}",
-            f"LIGGGHTS {peer['rate']:.3g}", f"{ratio:.2f}", f">= {target}x", ratio >= target)
+            f"LIGGGHTS {peer['rate']:.3g}", f"{ratio:.2f}{both}", f">= {target}x", ratio >= target)
         row(rows, f"{case} ({end:g} s)", "settled bed h99 [m], solid fraction",
             f"{ours['h99']:.4f}, {ours['phi']:.3f}", f"{peer['h99']:.4f}, {peer['phi']:.3f}",
             f"dh {1e3 * (ours['h99'] - peer['h99']):+.1f} mm", "the same bed", abs(ours['h99'] - peer['h99']) < 2e-3)
