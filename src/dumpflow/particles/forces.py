@@ -29,8 +29,8 @@ tangential-history test).
 
 The list entries and the walls are read with unsigned indices (``U``): a signed index makes
 Numba wrap a negative one around, a shift, mask and add at every read.  On settle-slab's
-settled bed (1,508 pairs, one thread) the pair pass took 0.90-0.92 and the sum pass 0.93 of the
-time, the same to the bit.
+settled bed (1,508 pairs, one thread; three blocks of 400 calls, the histories put back before
+each) the pair pass took 0.89-0.97 and the sum pass 0.85-0.96 of the time, the same to the bit.
 """
 from __future__ import annotations
 
