@@ -25,6 +25,17 @@ def cic_grid(grid) -> CICGrid:
 
 
 @njit_inline
+def uniform_scale(f):
+    """(len(f) - 1) / (f[-1] - f[0]) [1/m]: the intervals per metre of a uniform spacing of the nodes
+    f (faces or centres), the factor of the first guess of ``_cell_of`` and ``axis_weights``.  The
+    markers compute it once a step, not at each search: their loop writes arrays that may alias f,
+    so the compiler did not hoist the division
+    (the 2D hopper's 38,000 markers 5.2-6.1 -> 4.5-4.9 ms a step, the same to the bit)."""
+    n = len(f) - 1
+    return n / (f[n] - f[0])
+
+
+@njit_inline
 def axis_weights(coords, x):
     """(i0, i1, w1) such that x ~ (1 - w1) coords[i0] + w1 coords[i1], clamped to the ends."""
     n = len(coords)
@@ -33,23 +44,13 @@ def axis_weights(coords, x):
     if x >= coords[n - 1]:
         return n - 1, n - 1, 0.0
     # the node a uniform spacing gives, kept when it is the search's (as in ``_cell_of``)
-    i = int((x - coords[0]) * ((n - 1) / (coords[n - 1] - coords[0])))
+    i = int((x - coords[0]) * uniform_scale(coords))
     if not (0 <= i < n - 1 and coords[i] < x <= coords[i + 1]):
         i = np.searchsorted(coords, x) - 1
         if i < 0:
             i = 0
     w = (x - coords[i]) / (coords[i + 1] - coords[i])
     return i, i + 1, w
-
-
-@njit_inline
-def uniform_scale(f):
-    """(len(f) - 1) / (f[-1] - f[0]) [1/m]: the cells per metre of a uniform grid on the faces f, the
-    factor of ``_cell_of``'s first guess.  Computed once by a loop over many points, not at each
-    point: the loop writes arrays that may alias f, so the compiler did not hoist the division
-    (the 2D hopper's 38,000 markers 5.2-6.1 -> 4.5-4.9 ms a step, the same to the bit)."""
-    n = len(f) - 1
-    return n / (f[n] - f[0])
 
 
 @njit_inline
