@@ -184,7 +184,8 @@ def settle_rows(rows, work, args):
         else:
             first = bs.run_dumpflow(case, end, work / f"{case}-0")
             peers = [] if args.no_peer else [bs.run_liggghts(case, end, "on", work / "peers-0")]
-            ours_all = [first] + ([bs.run_dumpflow(case, end, work / f"{case}-1")] if peers else [])
+            ran = any(p is not None for p in peers)        # LIGGGHTS installed and it ran
+            ours_all = [first] + ([bs.run_dumpflow(case, end, work / f"{case}-1")] if ran else [])
             ours = min(ours_all, key=lambda r: r["rate"])
         peer = max((p for p in peers if p is not None), key=lambda r: r["rate"], default=None)
         if peer is None:
