@@ -74,12 +74,11 @@ def test_a_damaged_kept_bed_is_said_so_settled_again_and_replaced(tmp_path, stor
     (kept,) = store.glob("*.npz")
     good = kept.read_bytes()
     # the arrays changed behind the checksum's back: the file is refused
-    manifest, arrays, _ = checkpoint.unpack(kept)
-    arrays = {n: a.copy() for n, a in arrays.items()}
-    pos = next(n for n in arrays if n.endswith("particles.pos"))
-    arrays[pos][0, 0] += 1e-3
-    raw = {"manifest": np.frombuffer(json.dumps(manifest).encode(), np.uint8)}
-    raw.update({f"a{i}": arrays[n] for i, n in enumerate(manifest["arrays"])})
+    with np.load(kept) as z:
+        raw = {k: z[k].copy() for k in z.files}
+    manifest = json.loads(bytes(raw["manifest"]).decode())
+    name, group, offset, _ = next(e for e in manifest["arrays"] if e[0].endswith("particles.pos"))
+    raw[f"g{group}"][offset] += 1e-3                  # the first particle's x
     np.savez(kept.with_suffix(""), **raw)             # writes kept (np.savez adds .npz)
     capfd.readouterr()
     s2, p2, _ = _run(tmp_path, "second")

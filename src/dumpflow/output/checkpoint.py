@@ -10,10 +10,13 @@ into it (``state_tree`` / ``restore``); the laws and parameters come from the
 case, never from the file.
 
 File: ``checkpoint.npz``, read with ``allow_pickle=False`` (NumPy refuses an
-object array instead of unpickling it), one array per state array plus
-``manifest``, the UTF-8 JSON of: format, dumpflow version, the SHA-256 of the
-resolved case, time, steps, the state tree (numbers, strings, the names of
-the arrays) and the SHA-256 of every array's bytes in order.  One file,
+object array instead of unpickling it): ``manifest``, the UTF-8 JSON of: format, dumpflow
+version, the SHA-256 of the resolved case, time, steps, the state tree (numbers, strings,
+the names of the arrays), where each array lies, and the SHA-256 of the arrays' bytes; and
+the arrays themselves, those of one dtype end to end in one member (``g0``, ``g1``, ...).
+One member per dtype, not one per array (format 3): the 2D hopper's state is ~590 arrays,
+and zipfile's Python per member, in the files' thread, held the interpreter's lock ~50 ms a
+checkpoint while the model's thread waited for it after each compiled kernel.  One file,
 written atomically, so the last consistent checkpoint is replaced only by a
 complete new one.  ``load`` refuses, with the reason, a file that is not a
 checkpoint, of another format or version, of another case than the folder's,
@@ -133,15 +136,60 @@ def restore(target, tree, arrays):
     return tree
 
 
-def _digest(arrays: dict, names: list[str]) -> str:
-    h = hashlib.sha256()
-    for n in names:
-        a = np.ascontiguousarray(arrays[n])
-        h.update(n.encode())
-        h.update(str(a.dtype).encode())
-        h.update(str(a.shape).encode())
-        h.update(a.tobytes())
+def _digest(layout: list, groups: list) -> str:
+    """SHA-256 of where every array lies (names, dtypes, shapes, offsets) and of the groups' bytes
+    (each group a list of arrays end to end: the same digest as of their concatenation)."""
+    h = hashlib.sha256(json.dumps(layout).encode())
+    for parts in groups:
+        for a in parts:
+            h.update(a)
     return h.hexdigest()
+
+
+def arrays_digest(arrays: dict) -> str:
+    """SHA-256 of named arrays as a checkpoint stores them (``_digest`` of their layout and groups)."""
+    return _digest(*_grouped(arrays))
+
+
+def _grouped(arrays: dict) -> tuple[list, list]:
+    """(layout, groups): each array's [name, group, offset, shape] and, per dtype in the order met,
+    its arrays' bytes (flat uint8 views, no copy of a contiguous array)."""
+    index: dict = {}
+    parts: list[list] = []
+    layout = []
+    sizes: list[int] = []
+    for name, a in arrays.items():
+        k = index.setdefault(a.dtype.str, len(index))
+        if k == len(parts):
+            parts.append([])
+            sizes.append(0)
+        parts[k].append(np.ascontiguousarray(a).reshape(-1).view(np.uint8))
+        layout.append([name, k, sizes[k], list(a.shape)])
+        sizes[k] += a.size
+    return layout, parts
+
+
+def _write(f, tree: dict, arrays: dict, header: dict) -> None:
+    """The ``.npz`` of a state tree and its arrays into the binary file ``f``: the manifest, then
+    each group as one ``.npy`` member whose arrays are written one after the other from their own
+    memory, not joined, and not copied through ``np.savez``'s buffers (in the files' thread
+    those copies, ~25 ms of the 2D hopper's ~55 ms a checkpoint, held the interpreter's lock)."""
+    import zipfile
+    layout, groups = _grouped(arrays)
+    manifest = {"format": FORMAT, **header, "tree": tree, "arrays": layout, "arrays_sha256": _digest(layout, groups)}
+    dtypes = {}
+    for name, k, _, _ in layout:
+        dtypes.setdefault(k, arrays[name].dtype)
+    members = [("manifest", np.dtype(np.uint8), [np.frombuffer(json.dumps(manifest).encode(), np.uint8)])]
+    members += [(f"g{k}", dtypes[k], parts) for k, parts in enumerate(groups)]
+    with zipfile.ZipFile(f, "w", zipfile.ZIP_STORED, allowZip64=True) as z:
+        for name, dtype, parts in members:
+            size = sum(len(b) for b in parts) // dtype.itemsize
+            with z.open(f"{name}.npy", "w", force_zip64=True) as m:
+                np.lib.format.write_array_header_1_0(m, {"descr": np.lib.format.dtype_to_descr(dtype),
+                                                         "fortran_order": False, "shape": (size,)})
+                for b in parts:
+                    m.write(b)
 
 
 def pack(state, header: dict) -> bytes:
@@ -162,25 +210,29 @@ def taken(state) -> tuple[dict, dict]:
 
 def pack_tree(tree: dict, arrays: dict, header: dict) -> bytes:
     """The ``.npz`` bytes of a state tree and its arrays (``pack``)."""
-    names = list(arrays)
-    manifest = {"format": FORMAT, **header, "tree": tree, "arrays": names, "arrays_sha256": _digest(arrays, names)}
     buf = io.BytesIO()
-    np.savez(buf, manifest=np.frombuffer(json.dumps(manifest).encode(), np.uint8),
-             **{f"a{i}": arrays[n] for i, n in enumerate(names)})
+    _write(buf, tree, arrays, header)
     return buf.getvalue()
 
 
 def unpack(path: Path) -> tuple[dict, dict, bool]:
     """(manifest, arrays by path, whether the arrays match their checksum) of a file ``pack``
-    wrote; ValueError with the reason for a file that is not one (truncated, foreign, pickled)."""
+    wrote; ValueError with the reason for a file that is not one (truncated, foreign, pickled).
+    A file of an earlier format gives its manifest (and no arrays), for ``load`` to say so."""
     try:
         with np.load(path, allow_pickle=False) as z:
             manifest = json.loads(bytes(z["manifest"]).decode())
-            names = manifest["arrays"]
-            arrays = {n: z[f"a{i}"] for i, n in enumerate(names)}
+            if manifest.get("format") != FORMAT:
+                return manifest, {}, False
+            layout = manifest["arrays"]
+            groups = [z[f"g{k}"] for k in range(len({g for _, g, _, _ in layout}))]
+            arrays = {}
+            for name, g, offset, shape in layout:
+                size = int(np.prod(shape, dtype=np.int64))
+                arrays[name] = groups[g][offset:offset + size].reshape(shape)
     except Exception as e:                          # truncated, foreign, object arrays
         raise ValueError(f"{type(e).__name__}: {e}") from None
-    return manifest, arrays, _digest(arrays, names) == manifest.get("arrays_sha256")
+    return manifest, arrays, _digest(layout, [[g.view(np.uint8)] for g in groups]) == manifest.get("arrays_sha256")
 
 
 def save(folder: Path, state: dict, case_dict: dict, version: str, time: float, steps: int, queue=None) -> None:
@@ -191,7 +243,7 @@ def save(folder: Path, state: dict, case_dict: dict, version: str, time: float, 
     header = {"dumpflow_version": version, "case_sha256": case_hash(case_dict), "time_s": float(time),
               "steps": int(steps)}
     tree, arrays = taken(state)
-    (queue or Now()).submit(lambda: write_atomic(Path(folder) / NAME, pack_tree(tree, arrays, header)))
+    (queue or Now()).submit(write_atomic, Path(folder) / NAME, lambda f: _write(f, tree, arrays, header))
 
 
 def load(folder: Path, case_dict: dict, version: str) -> tuple[dict, dict]:

@@ -21,16 +21,21 @@ _UMASK = os.umask(0o022)
 os.umask(_UMASK)
 
 
-def write_atomic(path: str | Path, text: str | bytes) -> Path:
-    """Write text (UTF-8) or bytes to ``path`` through a temporary file and a rename."""
+def write_atomic(path: str | Path, text) -> Path:
+    """Write ``text`` to ``path`` through a temporary file and a rename: a str (UTF-8), bytes, a
+    list of byte buffers one after the other, or a function that writes into the open binary file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         os.fchmod(fd, 0o666 & ~_UMASK)
-        binary = isinstance(text, bytes)
+        binary = not isinstance(text, str)
         with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
-            f.write(text)
+            if callable(text):
+                text(f)
+            else:
+                for piece in (text if isinstance(text, list) else [text]):
+                    f.write(piece)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)

@@ -34,19 +34,22 @@ class _Appended:
             data = data.astype(np.int32)
         if data.dtype not in _TYPES:
             data = data.astype(np.float64)
-        raw = np.ascontiguousarray(data).astype(data.dtype.newbyteorder("<"), copy=False).tobytes()
+        raw = np.ascontiguousarray(data).astype(data.dtype.newbyteorder("<"), copy=False)
         line = (f'<DataArray Name="{name}" NumberOfComponents="{components}" type="{_TYPES[data.dtype]}" '
                 f'format="appended" offset="{self.offset}"/>')
-        self.blocks += [np.uint64(len(raw)).astype("<u8").tobytes(), raw]
-        self.offset += 8 + len(raw)
+        self.blocks += [np.uint64(raw.nbytes).astype("<u8").tobytes(), memoryview(raw).cast("B")]
+        self.offset += 8 + raw.nbytes
         return line
 
-    def document(self, kind: str, body: list[str], attrs: str = "") -> bytes:
+    def document(self, kind: str, body: list[str], attrs: str = "") -> list:
+        """The file as its pieces, the arrays' own buffers among them: written one after the other
+        (``files.write_atomic``), not joined, the arrays are not copied under the interpreter's lock
+        (in the files' thread that lock is the one the model's thread waits for after each kernel)."""
         head = ['<?xml version="1.0"?>',
                 f'<VTKFile type="{kind}" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
                 f"<{kind}{attrs}>", *body, f"</{kind}>", '<AppendedData encoding="raw">', "_"]
         tail = "\n</AppendedData>\n</VTKFile>\n"
-        return "\n".join(head).encode() + b"".join(self.blocks) + tail.encode()
+        return ["\n".join(head).encode(), *self.blocks, tail.encode()]
 
 
 def _grid_order(a: np.ndarray) -> tuple[np.ndarray, int]:

@@ -74,7 +74,7 @@ def bed_key(dem, stage) -> str:
     h = hashlib.sha256()
     h.update(json.dumps({"format": checkpoint.FORMAT, "sources": SOURCES, "stage": dataclasses.asdict(stage),
                          "tree": tree, "parameters": _skipped(dem)}, sort_keys=True, default=repr).encode())
-    h.update(checkpoint._digest(arrays, list(arrays)).encode())
+    h.update(checkpoint.arrays_digest(arrays).encode())
     return h.hexdigest()
 
 
