@@ -51,6 +51,32 @@ def test_positions_taken_later_are_those_after_the_running_step_and_before_the_n
     assert np.array_equal(background.positions_later().result(), here.pos)     # none running: now
 
 
+def test_marker_steps_wait_behind_a_busy_thread_up_to_max_lag_each_on_its_own_velocity():
+    """The model hands over up to ``MAX_LAG`` steps without waiting; each is carried out, in order,
+    on the velocity of its own step."""
+    import threading
+
+    from dumpflow.diagnostics import markers
+
+    fluid, model = _stirred(5)
+    background, here = Markers(fluid, 3000), Markers(fluid, 3000)
+    gate = threading.Event()
+    markers._worker().submit(gate.wait, 10.0)     # the markers' thread is busy
+    velocities = []
+    for _ in range(markers.MAX_LAG):
+        for v in fluid.state.vel:                 # each step its own velocity
+            v *= -0.9
+        velocities.append(tuple(v.copy() for v in fluid.state.vel))
+        background(model, 0.01)                   # handed over, not waited for
+    assert len(background._pending) == markers.MAX_LAG and not any(j.done() for j in background._pending)
+    gate.set()
+    for vel in velocities:
+        for v, w in zip(fluid.state.vel, vel):
+            v[:] = w
+        here.advect(fluid, 0.01)
+    assert np.array_equal(background.pos, here.pos) and not background._pending
+
+
 def test_figure_jobs_run_in_a_second_process_and_report_its_errors():
     jobs = FigureJobs()
     jobs.submit(os.getpid, start_worker=True)

@@ -12,9 +12,10 @@ from two threads at once are not safe on every threading layer).
 """
 from __future__ import annotations
 
-import numpy as np
-
+from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
+
+import numpy as np
 
 from .._numba import njit, njit_inline
 from ..coupling.interpolation import face_and_centre_weights, uniform_scale
@@ -87,7 +88,7 @@ class Markers:
         self._pos = np.ascontiguousarray(pos)
         self._args = (*(np.ascontiguousarray(c) for c in gr.centres), *(np.ascontiguousarray(f) for f in gr.faces),
                       np.array(gr.g), gr.flat_z)
-        self._pending = None            # the step running in the background, if any
+        self._pending = deque()         # the steps handed to the background, oldest first
 
     name = "markers"
 
@@ -98,9 +99,9 @@ class Markers:
         return self._pos
 
     def wait(self) -> None:
-        """Wait for the step in the background (its error, if any, is raised here)."""
-        if self._pending is not None:
-            job, self._pending = self._pending, None
+        """Wait for the steps in the background (the first error, if any, is raised here)."""
+        jobs, self._pending = self._pending or (), deque()
+        for job in jobs:
             job.result()
 
     def positions_later(self) -> Future:
@@ -108,7 +109,7 @@ class Markers:
         is made in the markers' thread after that step and before the next, so a writer that
         hands it to a file written in the background does not wait for the step here (the
         hopper's ParaView frames, taken just after a step began, had each waited ~4.5 ms)."""
-        if self._pending is None:
+        if not self._pending:
             done: Future = Future()
             done.set_result(self._pos.copy())
             return done
@@ -120,10 +121,14 @@ class Markers:
 
     def __call__(self, model, dt):
         """The end-of-step callback (``models.contract``): carried by the fluid over the step,
-        in the background (the velocity copied: the next step changes it in place)."""
-        self.wait()
+        in the background (the velocity copied: the next step changes it in place), after the
+        steps handed over before it; the model waits only when ``MAX_LAG`` steps are waiting."""
+        pending = self._pending if self._pending is not None else deque()
+        while pending and (pending[0].done() or len(pending) >= MAX_LAG):
+            pending.popleft().result()
         vel = tuple(v.copy() for v in model.fluid.state.vel)
-        self._pending = _worker().submit(advect_markers, self._pos, dt, *vel, *self._args)
+        pending.append(_worker().submit(advect_markers, self._pos, dt, *vel, *self._args))
+        self._pending = pending
 
     def advect(self, fluid, dt):
         """One step now, in this thread."""
@@ -131,6 +136,11 @@ class Markers:
         advect_markers(self._pos, dt, *fluid.state.vel, *self._args)
 
 
+MAX_LAG = 4
+"""Marker steps that may wait in the background before the model's thread waits for the oldest:
+a step taken at the end of a fluid step had been waited for at the end of the next (2D hopper,
+0.14 s of its run; ~1.1 s where the markers' thread shared its core with the figures), while the
+markers only need to keep up on the whole.  Each holds a copy of the velocity (~0.15 MB there)."""
 _pool: ThreadPoolExecutor | None = None
 
 
