@@ -90,6 +90,19 @@ def test_figure_jobs_run_in_a_second_process_and_report_its_errors():
     assert here.wait() == [os.getpid()]
 
 
+@pytest.mark.skipif(not hasattr(os, "getpriority"), reason="no thread priorities here")
+def test_the_files_thread_and_the_figure_process_yield_to_the_run_and_the_run_keeps_its_priority():
+    from dumpflow.output.background import BESIDE_NICE, FileQueue
+    mine = os.getpriority(os.PRIO_PROCESS, 0)
+    files, seen = FileQueue(), []
+    files.submit(lambda: seen.append(os.getpriority(os.PRIO_PROCESS, 0)))
+    files.close()
+    jobs = FigureJobs()
+    jobs.submit(os.getpriority, os.PRIO_PROCESS, 0, start_worker=True)
+    assert seen == jobs.wait() == [max(mine, BESIDE_NICE)]
+    assert os.getpriority(os.PRIO_PROCESS, 0) == mine
+
+
 def _slow_pid(seconds):
     import time
     time.sleep(seconds)

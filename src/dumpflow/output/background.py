@@ -17,10 +17,31 @@ disk takes them waits, so the copies held in memory stay bounded (the hopper's P
 """
 from __future__ import annotations
 
+import os
 from collections import deque
 from concurrent.futures import Future, ThreadPoolExecutor
 
 MAX_PENDING = 32
+
+BESIDE_NICE = 10
+"""The nice value of the work beside the run that the run does not wait for, the files' thread
+and the figure process (``yield_to_the_run``); the markers' thread, which the run does wait for
+when it falls ``markers.MAX_LAG`` steps behind, keeps the run's."""
+
+
+def yield_to_the_run() -> None:
+    """Lower the calling thread's priority to ``BESIDE_NICE`` (on Linux a thread has its own nice
+    value; elsewhere, or where it is refused, nothing changes).
+
+    Why: on 2 cores the run's thread shared a core with the markers' thread, the files' thread
+    and the figure process, which together asked for more CPU than the run is long; at equal
+    priority it waited on the run queue for 1.8 s of the 2D hopper's ~10 s (its schedstat), with
+    these two at nice 10 for 0.8-1.1 s.  A lower priority only orders who runs first when the
+    cores are full; on an idle core the work beside runs at once."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, 0, max(os.getpriority(os.PRIO_PROCESS, 0), BESIDE_NICE))
+    except (AttributeError, OSError):
+        pass
 
 
 class FileQueue:
@@ -37,7 +58,8 @@ class FileQueue:
         while self._jobs and (self._jobs[0].done() or len(self._jobs) >= self.max_pending):
             self._jobs.popleft().result()
         if self._pool is None:
-            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dumpflow-files")
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="dumpflow-files",
+                                            initializer=yield_to_the_run)
         self._jobs.append(self._pool.submit(fn, *args))
 
     def drain(self) -> None:

@@ -10,7 +10,8 @@ One worker process per Python process, started by ``spawn`` (not ``fork``:
 the model's OpenMP and marker threads do not survive a fork) with the run where a core
 would idle beside it (``start_beside``), else once the run has taken a second, and kept for
 later runs of the same process (the test suite, the API).  It ignores SIGINT: a terminal's Ctrl-C
-reaches the whole process group, and the run decides what an interrupt means.  Where a
+reaches the whole process group, and the run decides what an interrupt means.  It runs at nice 10
+(``output.background.BESIDE_NICE``): where the cores are full, the run goes first.  Where a
 process cannot start one (a daemonic process, such as a Dask worker running a sweep
 member) the figures are drawn in the calling process, as before.
 
@@ -38,9 +39,13 @@ def _busy() -> bool:
     return any(not job.done() for job in list(_pending))
 
 
-def _ignore_sigint() -> None:
+def _worker_start() -> None:
+    """In the worker as it starts: SIGINT ignored (the run decides what an interrupt means) and
+    a lower priority than the run's (``output.background.yield_to_the_run``)."""
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from ..output.background import yield_to_the_run
+    yield_to_the_run()
 
 
 def _warm() -> None:
@@ -84,7 +89,7 @@ def _executor(start: bool) -> ProcessPoolExecutor | None:
     if _pool is None and start and not mp.current_process().daemon:
         try:
             _pool = ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn"),
-                                        initializer=_ignore_sigint)
+                                        initializer=_worker_start)
             with _main_not_imported():
                 _pool.submit(_warm)               # the process starts here
         except (OSError, RuntimeError):
