@@ -193,3 +193,17 @@ def test_a_worker_still_starting_is_ended_at_once(monkeypatch):
     assert worker.stop()
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)
+
+
+def test_a_run_takes_the_short_switch_interval_for_its_steps_and_gives_the_old_one_back():
+    import sys
+
+    from dumpflow.case.build import build_simulation
+    from dumpflow.simulation import run
+
+    sim = build_simulation(load_case("still-water", ["time.end=0.02"]), None, progress=False)
+    seen = []
+    sim.model.on_step_end.append(lambda model, dt: seen.append(sys.getswitchinterval()))
+    before = sys.getswitchinterval()
+    sim.run()
+    assert seen and set(seen) == {run.SWITCH_INTERVAL_S} != {before} and sys.getswitchinterval() == before

@@ -30,6 +30,15 @@ from ..output.files import write_csv, write_json, write_toml
 from ..progress import Progress
 from .writers import CheckpointWriter
 
+SWITCH_INTERVAL_S = 0.001
+"""The interpreter's switch interval during a run (``sys.setswitchinterval``; restored after).
+Every compiled kernel releases the interpreter's lock, and the model's thread takes it back after
+each; where the files' or the markers' thread is running Python then, the model's thread waits
+until that thread lets go, at the latest after the interval (Python's default 5 ms).  2D hopper,
+three alternated runs each, the time the model's thread slept in its DEM calls (neither running
+nor waiting to run: the lock): 0.39-0.46 s at 5 ms, 0.26-0.32 s at 1 ms (0.26-0.35 s at 0.2 ms;
+0.05-0.08 s with the markers, files and figures off)."""
+
 
 class Interrupted(Exception):
     """SIGINT or SIGTERM arrived; the run stops after writing what it has."""
@@ -207,6 +216,8 @@ class Simulation:
             self.dem.step(0)                # compiles the kernels, or loads them from the cache
         self.compile_time = _time.perf_counter() - t0
         self._stop = None
+        switch = sys.getswitchinterval()
+        sys.setswitchinterval(SWITCH_INTERVAL_S)
         old = {}
         if _main_thread():
             for sig in (signal.SIGINT, signal.SIGTERM):
@@ -252,6 +263,7 @@ class Simulation:
             raise DumpflowError(f"the run failed at t = {m.time:.6g} s: {self.message}") from None
         finally:
             self.wall_time = _time.perf_counter() - start
+            sys.setswitchinterval(switch)
             try:
                 if self.out is not None:
                     self._write_final()
