@@ -28,7 +28,8 @@ def test_snapshot_has_the_water_scale_a_legend_the_walls_and_no_empty_sky(run):
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert {"markers", "beads", "fixed particles (door leaves, hull)", "walls"} <= set(labels)
     top = max(float(snap["y_faces"][-1]), float((snap["particles"][:, 1] + snap["radius"]).max()))
-    assert top <= ax.get_ylim()[1] <= top + 0.02 * 0.52 + 1e-9          # up to the highest bead, not 0.52 m
+    step, y = 0.02 * 0.52, ax.get_ylim()[1]               # up to the highest bead, not 0.52 m, rounded up
+    assert top + step - 1e-9 <= y < top + 2 * step and y / step == pytest.approx(round(y / step))
     assert ax.get_xlabel() == "x [m]" and ax.get_ylabel() == "y [m]"
     walls = [ln for ln in ax.get_lines() if ln.get_label() == "walls"]
     assert walls and len(ax.get_lines()) == 5                 # the tank's floor and sides, the hopper's two

@@ -14,6 +14,7 @@ and each file is written atomically.
 from __future__ import annotations
 
 import io
+import math
 import os
 from pathlib import Path
 
@@ -122,12 +123,17 @@ def _walls(ax, case, t=None):
 
 
 def _frame(ax, case, snap):
-    """Axes in metres, equal aspect, up to the water grid's top or the highest bead."""
+    """Axes in metres, equal aspect, up to the water grid's top or the highest bead, rounded up
+    to 2 % of the domain's height: the snapshots of a run share a frame while the beads' top
+    moves a few millimetres (and with it the layout ``_save`` keeps: the 2D hopper's six
+    snapshots had each its own frame, and 12 of its 14 figures laid themselves out again,
+    ~65 ms each)."""
     lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
     top = float(snap["y_faces"][-1]) if "y_faces" in snap else hi[1]
     if "particles" in snap and len(snap["particles"]):
         top = max(top, float((snap["particles"][:, 1] + snap["radius"]).max()))
-    top = min(hi[1], top + 0.02 * (hi[1] - lo[1]))
+    step = 0.02 * (hi[1] - lo[1])
+    top = min(hi[1], lo[1] + step * math.ceil((top - lo[1]) / step + 1.0 - 1e-9))
     ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], top), xlabel="x [m]", ylabel="y [m]")
     ax.set_aspect("equal")
 
