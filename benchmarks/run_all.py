@@ -25,7 +25,8 @@ Rows (each figure measured in this job, on this machine; a peer beside us in the
 * ``--suite``: the default test suite on 2 cores, quiet and beside one CPU-bound process: <= 3 min.
 
 It asserts nothing: the machine is shared, the numbers mean something only on a quiet one
-(``uptime`` is printed first).  The table is printed as Markdown, for README.
+(``uptime`` is printed first, and with each row the CPU time the host stole from this virtual
+machine while it was measured, ``steal`` in /proc/stat, listed again after the table).  The table is printed as Markdown, for README.
 """
 from __future__ import annotations
 
@@ -66,10 +67,29 @@ class Busy:
         self.p.wait()
 
 
+def steal_s() -> float | None:
+    """CPU time [s] the host has taken from this machine's cores since boot (``steal`` in /proc/stat;
+    None where there is none).  On 2026-12-21 it took up to 12 s of a 15 s hopper command."""
+    try:
+        with open("/proc/stat") as f:
+            return int(f.readline().split()[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+STEAL: list = []          # (case, what, steal [s] while the row was measured)
+_since = [steal_s()]
+
+
 def row(rows, case, what, ours, peer, ratio, target, met):
-    """One row of the table, printed at once: a later row that fails loses none before it."""
+    """One row of the table, printed at once (a later row that fails loses none before it), with the
+    CPU time the host stole while it was measured (since the row before)."""
     rows.append((case, what, ours, peer, ratio, target, "" if met is None else "met" if met else "**missed**"))
-    print("| " + " | ".join(rows[-1]) + " |", flush=True)
+    now = steal_s()
+    stolen = None if now is None or _since[0] is None else now - _since[0]
+    _since[0] = now
+    STEAL.append((case, what, stolen))
+    print("| " + " | ".join(rows[-1]) + " |" + ("" if stolen is None else f"  (host steal {stolen:.1f} s)"), flush=True)
 
 
 def main():
@@ -107,6 +127,9 @@ def main():
     print("|---|---|---|---|---|---|---|")
     for r in rows:
         print("| " + " | ".join(r) + " |")
+    if any(st is not None for _, _, st in STEAL):
+        print("\nCPU time the host stole (both cores) while each row was measured: "
+              + "; ".join(f"{c}, {w}: {st:.1f} s" for c, w, st in STEAL if st is not None))
 
 
 def hopper_rows(rows, work, args):
