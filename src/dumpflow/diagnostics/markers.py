@@ -139,8 +139,8 @@ class Markers:
 MAX_LAG = 4
 """Marker steps that may wait in the background before the model's thread waits for the oldest:
 a step taken at the end of a fluid step had been waited for at the end of the next (2D hopper,
-0.14 s of its run; ~1.1 s where the markers' thread shared its core with the figures), while the
-markers only need to keep up on the whole.  Each holds a copy of the velocity (~0.15 MB there)."""
+0.14 s of its run; 1.13 s with the markers' thread at nice 10, behind the figures for a core),
+while the markers only need to keep up on the whole.  Each holds a copy of the velocity (~0.15 MB there)."""
 _pool: ThreadPoolExecutor | None = None
 
 

@@ -14,9 +14,11 @@ object array instead of unpickling it): ``manifest``, the UTF-8 JSON of: format,
 version, the SHA-256 of the resolved case, time, steps, the state tree (numbers, strings,
 the names of the arrays), where each array lies, and the SHA-256 of the arrays' bytes; and
 the arrays themselves, those of one dtype end to end in one member (``g0``, ``g1``, ...).
-One member per dtype, not one per array (format 3): the 2D hopper's state is ~590 arrays,
-and zipfile's Python per member, in the files' thread, held the interpreter's lock ~50 ms a
-checkpoint while the model's thread waited for it after each compiled kernel.  One file,
+One member per dtype, not one per array (format 3), so that each dtype's arrays are written
+back to back from their own memory (``_write``): the copies np.savez made of them (``tobytes``,
+its BytesIO) held the interpreter's lock in the files' thread while the model's thread waited
+for it after each compiled kernel (the 2D hopper's ~590 arrays, 11 checkpoints: 0.58-0.61 ->
+0.37 s of CPU; the grouping alone under np.savez had given 0.61 -> 0.58 s).  One file,
 written atomically, so the last consistent checkpoint is replaced only by a
 complete new one.  ``load`` refuses, with the reason, a file that is not a
 checkpoint, of another format or version, of another case than the folder's,
