@@ -26,7 +26,8 @@ Rows (each figure measured in this job, on this machine; a peer beside us in the
 
 It asserts nothing: the machine is shared, the numbers mean something only on a quiet one
 (``uptime`` is printed first, and with each row the CPU time the host stole from this virtual
-machine while it was measured, ``steal`` in /proc/stat, listed again after the table).  The table is printed as Markdown, for README.
+machine while it was measured, ``steal`` in /proc/stat, listed again after the table).  The table
+is printed as Markdown, for README.
 """
 from __future__ import annotations
 

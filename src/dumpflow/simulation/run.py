@@ -216,12 +216,12 @@ class Simulation:
             self.dem.step(0)                # compiles the kernels, or loads them from the cache
         self.compile_time = _time.perf_counter() - t0
         self._stop = None
-        switch = sys.getswitchinterval()
-        sys.setswitchinterval(SWITCH_INTERVAL_S)
         old = {}
         if _main_thread():
             for sig in (signal.SIGINT, signal.SIGTERM):
                 old[sig] = signal.signal(sig, self._on_signal)
+        switch = sys.getswitchinterval()
+        sys.setswitchinterval(SWITCH_INTERVAL_S)      # given back in the finally below
         try:
             self.status = "running"
             if not resume:
