@@ -11,7 +11,8 @@ Rows (each figure measured in this job, on this machine; a peer beside us in the
   1 s), command <= 4 s.
 * ``hopper`` beside one CPU-bound process (a Python busy loop): slowdown <= 2.2x.
 * ``hopper`` and ``hopper-3d`` again with ``dem.dashpot = "exponential"`` (the DEM step ~6x
-  longer, restitution changed: ``particles/dashpot.py``), and ``settle-box`` with it: the time
+  longer, restitution changed: ``particles/dashpot.py``) and ``"exponential-tangential"`` (the
+  step ~2x longer, the normal dashpot the explicit one), and ``settle-box`` with the first: the time
   to settle 1 s against LIGGGHTS's at its 1e-5 s step (no target: another step, another bed).
 * ``hopper-3d``, 1 s: run time <= 30 s (``--quick``: 0.2 s simulated, scaled).
 * ``settle-box`` (6,100 beads) and ``settle-slab`` (660), 1 s, one core each, against LIGGGHTS
@@ -42,6 +43,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+OTHER_DASHPOTS = ("exponential", "exponential-tangential")   # the hopper rows again with each
 
 
 def command(args, env=None):
@@ -110,7 +112,7 @@ def main():
     # warm the Numba cache (the first run after an install compiles, about a minute), for both
     # dashpots: each is its own compiled kernel, and a cold one put ~20 s of compiling into the
     # exponential rows' run times (2026-12-20: hopper 25.3 s, settle-box 32.9 s, hopper-3d 62 s)
-    for dashpot in ("explicit", "exponential"):
+    for dashpot in ("explicit",) + OTHER_DASHPOTS:
         command(["run", "hopper", "--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05",
                  "--set", f"dem.dashpot={dashpot}"])
 
@@ -150,11 +152,12 @@ def hopper_rows(rows, work, args):
             wall_l, _ = command(["run", "hopper", "--out", str(work / "hopper-loaded")])
         row(rows, "hopper 2D, 1 s, the bed kept", "whole command beside one busy process", f"{wall_l:.1f} s", "",
             f"{wall_l / quiet:.2f}x slower", "<= 2.2x", wall_l / quiet <= 2.2)
-    wall_e, se = kept_bed_run(["run", "hopper", "--out", str(work / "hopper-exponential"),
-                               "--set", "dem.dashpot=exponential"])
-    row(rows, "hopper 2D, 1 s, exponential dashpot, the bed kept", "run time; whole command",
-        f"{se['wall_time_s']:.1f} s; {wall_e:.1f} s", "", f"DEM step {se['dem_dt_s']:.2e} s", "<= 2 s; <= 4 s",
-        se["wall_time_s"] <= 2.0 and wall_e <= 4.0)
+    for dashpot in OTHER_DASHPOTS:
+        wall_e, se = kept_bed_run(["run", "hopper", "--out", str(work / f"hopper-{dashpot}"),
+                                   "--set", f"dem.dashpot={dashpot}"])
+        row(rows, f"hopper 2D, 1 s, {dashpot} dashpot, the bed kept", "run time; whole command",
+            f"{se['wall_time_s']:.1f} s; {wall_e:.1f} s", "", f"DEM step {se['dem_dt_s']:.2e} s", "<= 2 s; <= 4 s",
+            se["wall_time_s"] <= 2.0 and wall_e <= 4.0)
 
 
 def kept_bed_run(args):
@@ -167,7 +170,7 @@ def kept_bed_run(args):
 
 
 def hopper_3d_rows(rows, work, args):
-    for dashpot in ("explicit", "exponential"):
+    for dashpot in ("explicit",) + OTHER_DASHPOTS:
         command(["run", "hopper-3d", "--out", str(work / "warm3"), "--set", "time.end=0.01",
                  "--set", "settle.max_time=0.01", "--set", "output.paraview_interval=0",
                  "--set", f"dem.dashpot={dashpot}"])
@@ -182,13 +185,14 @@ def hopper_3d_rows(rows, work, args):
         per_s = st + (s3["wall_time_s"] - st) / end3
         row(rows, f"hopper-3d ({end3:g} s), {label}", "run time per simulated s" + scaled,
             f"{per_s:.0f} s ({st:.1f} s settling)", "", "", "<= 30 s", per_s <= 30.0)
-    _, s3e = kept_bed_run(["run", "hopper-3d", "--out", str(work / "hopper-3d-exponential"),
-                           "--set", f"time.end={end3}", "--set", "output.paraview_interval=0",
-                           "--set", "dem.dashpot=exponential"])
-    st = s3e["settle"]["wall_time_s"]
-    per_e = st + (s3e["wall_time_s"] - st) / end3
-    row(rows, f"hopper-3d ({end3:g} s), exponential dashpot, the bed kept", "run time per simulated s" + scaled,
-        f"{per_e:.0f} s", "", f"DEM step {s3e['dem_dt_s']:.2e} s", "<= 30 s", per_e <= 30.0)
+    for dashpot in OTHER_DASHPOTS:
+        _, s3e = kept_bed_run(["run", "hopper-3d", "--out", str(work / f"hopper-3d-{dashpot}"),
+                               "--set", f"time.end={end3}", "--set", "output.paraview_interval=0",
+                               "--set", f"dem.dashpot={dashpot}"])
+        st = s3e["settle"]["wall_time_s"]
+        per_e = st + (s3e["wall_time_s"] - st) / end3
+        row(rows, f"hopper-3d ({end3:g} s), {dashpot} dashpot, the bed kept", "run time per simulated s" + scaled,
+            f"{per_e:.0f} s", "", f"DEM step {s3e['dem_dt_s']:.2e} s", "<= 30 s", per_e <= 30.0)
 
 
 

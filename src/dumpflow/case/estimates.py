@@ -10,7 +10,7 @@ from ..particles.neighbors import CellGrid
 from ..coupling.void_fraction import cell_size_ok
 from ..fluid.timestep import gravity_wave_dt
 from ..particles.contact_laws import law_table
-from ..particles.dashpot import keeps_rates
+from ..particles.dashpot import exact_modes, keeps_rates
 from ..particles.timestep import case_time_step
 
 
@@ -134,10 +134,10 @@ def dem_numbers(case) -> dict:
     d = case.dem
     k = p.coarse_graining                           # the laws as build_dem gives them to the run
     laws = [d.contact.coarse_grained(k)] + [(m.contact or d.contact).coarse_grained(k) for m in p.materials or []]
-    exact = keeps_rates(d.dashpot)
     try:                                            # the same answer as the run gives
         dt, lim = case_time_step(law_table(laws), mass, r, d.v_ref, d.safety, d.steps_per_contact,
-                                 None if d.dt == "auto" else float(d.dt), dashpot_exact=exact)
+                                 None if d.dt == "auto" else float(d.dt),
+                                 exact_modes=exact_modes(d.dashpot))
     except ValueError as e:
         from ..errors import DumpflowError
         raise DumpflowError(str(e)) from None
@@ -146,12 +146,13 @@ def dem_numbers(case) -> dict:
     n = p.count + n_fixed
     cells = CellGrid(case.domain.lower, case.domain.upper, r, skin, n).shape
     # particle arrays (~36 doubles), ~14 list entries of 11 doubles each (index, mirror, history,
-    # the pair's force and torque; the exponential dashpot 2 more and 2 rates a particle), the
+    # the pair's force and torque; the exponential dashpots 2 more and 2 rates a particle), the
     # build's rows (~1.5 x 14 + 4 int32), the wall histories (3 doubles per wall row), cell heads:
     # ~1.7 kB per particle, where 1.4 kB were measured (300,000 beads, benchmarks/bench_million.py)
     from ..particles.walls import wall_arrays
     wall_rows = len(wall_arrays(case.walls)[0].kind)
-    memory = (n * (36 * 8 + 14 * (13 if exact else 11) * 8 + (16 if exact else 0) + 25 * 4 + wall_rows * 3 * 8)
+    rates = keeps_rates(d.dashpot)
+    memory = (n * (36 * 8 + 14 * (13 if rates else 11) * 8 + (16 if rates else 0) + 25 * 4 + wall_rows * 3 * 8)
               + int(np.prod(cells)) * 8)
     steps = int(round(case.time.end / dt))
     return {

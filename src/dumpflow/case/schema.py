@@ -117,10 +117,12 @@ class DEM(_Section):
     rolling: RollingSpec = Field(default_factory=NoRollingResistance)
     dt: Annotated[float, Field(gt=0)] | Literal["auto"] = Field("auto", description=(
         "DEM time step [s] (> 0), or 'auto' for the stable limit"))
-    dashpot: Literal["explicit", "exponential"] = Field(default(DEMModel, "dashpot"), description=(
-        "the contacts' dashpots over a step: 'explicit' (the force of this step's velocity), or 'exponential' "
-        "(each dashpot slowed so that it decays the relative velocity as exp(-c dt / m*) over a step: the step "
-        "is then the spring's, ~6x longer for the paper's over-damped beads)"))
+    dashpot: Literal["explicit", "exponential", "exponential-tangential"] = Field(
+        default(DEMModel, "dashpot"), description=(
+            "the contacts' dashpots over a step: 'explicit' (the force of this step's velocity), 'exponential' "
+            "(each dashpot slowed so that it decays the relative velocity as exp(-c dt / m*) over a step: the step "
+            "is then the spring's, ~6x longer for the paper's over-damped beads), or 'exponential-tangential' "
+            "(the tangential dashpot alone so: the step is the normal mode's explicit bound, ~2x longer)"))
     safety: float = Field(default(DEMModel, "safety"), gt=0, le=1, description="fraction of the single-contact stability bound used [-]")
     steps_per_contact: float = Field(default(DEMModel, "steps_per_contact"), ge=5, description="steps that must resolve the contact period [-]")
     skin: float | None = Field(None, gt=0, description="Verlet-list skin [m]; default 0.1 x the largest diameter")

@@ -16,7 +16,7 @@ import numpy as np
 from .._numba import use_threads_for
 from ..errors import DumpflowError, SimulationDiverged
 from ..particles.contact_laws import LinearSpringDashpot, law_table
-from ..particles.dashpot import DASHPOTS, PAIR_COLUMNS, keeps_rates
+from ..particles.dashpot import DASHPOTS, PAIR_COLUMNS, exact_modes, keeps_rates
 from ..particles.integrator import motion_masks
 from ..particles.motion import body_arrays, move_bodies
 from ..particles.neighbors import CellGrid, empty_neighbor_list
@@ -39,8 +39,9 @@ class DEMModel:
     [m/s] the impact speed that linearises a nonlinear law, ``v_max`` [m/s]
     past which the run is stopped as diverged, ``fixed_motions``: pairs (motion, indices of
     fixed particles) of the rows that move (a wall's motion is its own ``motion``),
-    ``dashpot``: the dashpots' scheme over a step (``particles.dashpot``: "explicit", or
-    "exponential", whose step is the spring's, ~6x longer for the paper's over-damped beads).
+    ``dashpot``: the dashpots' scheme over a step (``particles.dashpot``: "explicit";
+    "exponential", whose step is the spring's, ~6x longer for the paper's over-damped beads; or
+    "exponential-tangential", the tangential dashpot alone exponential, ~2x longer).
 
     The bodies' clock is the model's time while ``bodies_clock_running`` (a settle stage stops
     it: the doors stay closed while the beads settle on them).
@@ -75,13 +76,12 @@ class DEMModel:
             raise DumpflowError(f"dem.dashpot = {dashpot!r}: choose one of {sorted(DASHPOTS)}")
         self.dashpot = dashpot
         self.dashpot_scheme = DASHPOTS[dashpot]
-        exact = keeps_rates(dashpot)
-        # each particle's damping rates (S_n, S_t) [1/s] of the last step: the exponential dashpot's
-        self.damping_rates = np.zeros((len(p) if exact else 0, 2))
+        # each particle's damping rates (S_n, S_t) [1/s] of the last step: the exponential dashpots'
+        self.damping_rates = np.zeros((len(p) if keeps_rates(dashpot) else 0, 2))
         try:
             self.dt, self.time_step_limit = case_time_step(
                 self.contact_table, float(p.mass[mob].min()), float(p.radius[mob].min()), v_ref, safety,
-                steps_per_contact, dt, dashpot_exact=exact)
+                steps_per_contact, dt, exact_modes=exact_modes(dashpot))
         except ValueError as e:
             raise DumpflowError(str(e)) from None
         # the largest DEM step a coupled model may use: the user's dem.dt when given, else the limit

@@ -36,6 +36,21 @@ their approach speed; settled beds keep their height within 1-2 % (settle-slab, 
 sliding is the same Coulomb force (a sliding contact's dashpot is capped by mu F_n in both).
 It is therefore a choice, not the default: a faster step for runs where a rebound of a few
 per cent of the impact speed does not matter.
+
+``exponential-tangential`` (``TangentialExponentialDashpot``): the tangential dashpot alone is
+slowed so, by phi(dt (S_t,i + S_t,j)); the normal one is the explicit one.  The over-damped
+tangential mode (zeta ~ 2.9) then no longer sets the step; the normal mode's explicit bound
+(zeta ~ 1.6) does: 8.2e-5 s for the paper's beads, twice the explicit step.  A head-on impact
+is the explicit scheme at that step, to round-off: e = 0.106 from a wall and 0.057 from a bead
+(explicit at 4.1e-5 s: 0.111, 0.063; exact 0.115, 0.069), the contact 3.21 against 3.28 ms.
+Oblique impacts that stick (20 deg from the normal) or slide (70 deg) keep their rebound's
+tangential velocity and spin within 2 % of the converged scheme; the passage from sticking to
+sliding, near 45 deg, moves (at 45 deg v_t / v_t0 0.697 and omega R / v_t0 0.758 against 0.594
+and 1.014 converged), as the tangential dashpot is slowed by phi(X) ~ 0.8 (X ~ 0.5).  settle-slab's
+bed is the explicit scheme's within the seeds' spread (5 seeds: h99 0.08034 +- 0.00043 against
+0.08046 +- 0.00064 m, solid fraction 0.504 both).  The force kernel costs ~40 % more a step than
+the explicit one (its rates: 49 -> 69 us on the 2D hopper's state at 0.6 s), so the DEM takes
+~0.7 of the explicit time per simulated second.
 """
 from __future__ import annotations
 
@@ -46,19 +61,29 @@ from .._numba import law_dispatcher, njit
 
 ExplicitDashpot = namedtuple("ExplicitDashpot", "unused")
 ExponentialDashpot = namedtuple("ExponentialDashpot", "unused")
+TangentialExponentialDashpot = namedtuple("TangentialExponentialDashpot", "unused")
 
-DASHPOTS = {"explicit": ExplicitDashpot(0), "exponential": ExponentialDashpot(0)}
-PAIR_COLUMNS = {ExplicitDashpot: 6, ExponentialDashpot: 8}
+DASHPOTS = {"explicit": ExplicitDashpot(0), "exponential": ExponentialDashpot(0),
+            "exponential-tangential": TangentialExponentialDashpot(0)}
+PAIR_COLUMNS = {ExplicitDashpot: 6, ExponentialDashpot: 8, TangentialExponentialDashpot: 8}
 """Columns of ``NeighborList.pair``: force and torque (6), then each entry's active dashpots
 c_n, c_t (0 where the contact is clipped or slides) for the particle's damping rates."""
-RATE_ROWS = {ExplicitDashpot: False, ExponentialDashpot: True}
-"""Whether the scheme keeps each particle's damping rates S_n, S_t (particles x 2, [1/s]) -- and
-so whether its dashpot leaves the step to the spring (``timestep``)."""
+RATE_ROWS = {ExplicitDashpot: False, ExponentialDashpot: True, TangentialExponentialDashpot: True}
+"""Whether the scheme keeps each particle's damping rates S_n, S_t (particles x 2, [1/s])."""
+EXACT_MODES = {ExplicitDashpot: (), ExponentialDashpot: ("normal", "tangential"),
+               TangentialExponentialDashpot: ("tangential",)}
+"""The contact modes whose dashpot the scheme decays exactly, so that the spring alone bounds
+their step (``timestep``)."""
 
 
 def keeps_rates(name: str) -> bool:
     """``RATE_ROWS`` of the scheme named ``name`` (``dem.dashpot``)."""
     return RATE_ROWS[type(DASHPOTS[name])]
+
+
+def exact_modes(name: str) -> tuple:
+    """``EXACT_MODES`` of the scheme named ``name`` (``dem.dashpot``)."""
+    return EXACT_MODES[type(DASHPOTS[name])]
 
 
 @njit
@@ -83,8 +108,15 @@ def _exponential_scales(dp, dt, cn, ct, rates_i, rates_j, mob_i, mob_j):
     return decay_factor(xn), decay_factor(xt)
 
 
+@njit
+def _tangential_scales(dp, dt, cn, ct, rates_i, rates_j, mob_i, mob_j):
+    xt = dt * (max(rates_i[1], ct * mob_i[1]) + max(rates_j[1], ct * mob_j[1]))
+    return 1.0, decay_factor(xt)
+
+
 dashpot_scales = law_dispatcher("dashpot_scales", 7, {ExplicitDashpot: _unit_scales,
-                                                      ExponentialDashpot: _exponential_scales})
+                                                      ExponentialDashpot: _exponential_scales,
+                                                      TangentialExponentialDashpot: _tangential_scales})
 """dashpot_scales(dp, dt, cn, ct, rates_i, rates_j, mob_i, mob_j): the factors (normal, tangential)
 on a contact's dashpots; ``rates_*`` the particles' (S_n, S_t) of the step before, ``mob_*``
 their mobilities (1 / m, 1 / m + r^2 / I), zeros for a wall or a fixed particle."""
@@ -106,7 +138,8 @@ def _read(dp, a, row, col):
     return a[row, col], a[row, col + 1]
 
 
-read_two = law_dispatcher("read_two", 3, {ExplicitDashpot: _zeros, ExponentialDashpot: _read})
+read_two = law_dispatcher("read_two", 3, {ExplicitDashpot: _zeros, ExponentialDashpot: _read,
+                                          TangentialExponentialDashpot: _read})
 """read_two(dp, a, row, col): (a[row, col], a[row, col + 1]) where the scheme keeps them, else zeros
 (the explicit scheme keeps nothing: its arrays have no such columns)."""
 
@@ -122,5 +155,6 @@ def _write(dp, a, row, col, x, y):
     a[row, col + 1] = y
 
 
-write_two = law_dispatcher("write_two", 5, {ExplicitDashpot: _skip, ExponentialDashpot: _write})
+write_two = law_dispatcher("write_two", 5, {ExplicitDashpot: _skip, ExponentialDashpot: _write,
+                                            TangentialExponentialDashpot: _write})
 """write_two(dp, a, row, col, x, y): a[row, col], a[row, col + 1] = x, y where the scheme keeps them."""

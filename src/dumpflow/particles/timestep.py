@@ -10,7 +10,9 @@ its 2x2 amplification matrix: trace 2 - 2 zeta a - a^2, det 1 - 2 zeta a)::
 The paper's constants are over-damped (zeta ~ 1.6 normal, ~ 2.9 tangential
 for bead-bead contacts), so the damping, not the spring, sets the limit.
 With the exponential dashpot (``dashpot``) the damping no longer bounds the
-step, and the bound is the spring's, taken at zeta = 0: a < 2.
+step, and the bound is the spring's, taken at zeta = 0: a < 2; with the tangential
+one (``exponential-tangential``) the tangential modes' bound is their spring's and the
+normal modes keep the explicit bound.
 The modes checked are the normal and tangential modes of a bead-bead pair
 (reduced mass m/2; tangential with rotation, 2/7 of it) and of a
 bead-wall contact (mass m).  A particle in a pack has several contacts
@@ -56,17 +58,19 @@ class TimeStepLimit:
 
 
 def dem_time_step_limit(law, mass: float, radius: float, v_ref: float,
-                        safety: float, steps_per_contact: float, dashpot_exact: bool = False) -> TimeStepLimit:
+                        safety: float, steps_per_contact: float, exact_modes: tuple = ()) -> TimeStepLimit:
     """Time step limit for beads of ``mass`` [kg] and ``radius`` [m] (the
     lightest in the case) under ``law``; ``v_ref`` [m/s] is the impact speed at
-    which a nonlinear law is linearised; ``dashpot_exact``: the exponential dashpot."""
+    which a nonlinear law is linearised; ``exact_modes``: the modes, "normal" and/or
+    "tangential", whose dashpot the scheme decays exactly (``dashpot.EXACT_MODES``)."""
     modes = {}
     for label, m_eff in (("bead-bead", 0.5 * mass), ("bead-wall", mass)):
         (kn, cn, mn), (kt, ct, mt) = law.oscillators(m_eff, radius if label == "bead-wall" else 0.5 * radius,
                                                      m_eff * 2.0 / 7.0, v_ref)
         modes[f"{label} normal"] = (kn, cn, mn)
         modes[f"{label} tangential"] = (kt, ct, mt)
-    bounds = {name: stability_bound(*kcm, dashpot_exact=dashpot_exact) for name, kcm in modes.items()}
+    bounds = {name: stability_bound(*kcm, dashpot_exact=name.split()[-1] in exact_modes)
+              for name, kcm in modes.items()}
     worst = min(bounds, key=bounds.get)
     dt_stab = bounds[worst]
     kn, cn, mn = modes["bead-bead normal"]
@@ -86,12 +90,12 @@ def dem_time_step_limit(law, mass: float, radius: float, v_ref: float,
 
 
 def case_time_step(laws, mass: float, radius: float, v_ref: float, safety: float, steps_per_contact: float,
-                   dt: float | None = None, dashpot_exact: bool = False) -> tuple[float, TimeStepLimit]:
+                   dt: float | None = None, exact_modes: tuple = ()) -> tuple[float, TimeStepLimit]:
     """(the DEM step [s], its limit) of a case: the smallest limit over its contact laws (every
     pair of materials), and ``dt`` (None: the limit).  Raises ValueError, with what to write
     instead, for a ``dt`` above the limit.  The run (``DEMModel``) and ``dumpflow check`` both ask
     here, so that they give the same answer."""
-    lim = min((dem_time_step_limit(law, mass, radius, v_ref, safety, steps_per_contact, dashpot_exact=dashpot_exact)
+    lim = min((dem_time_step_limit(law, mass, radius, v_ref, safety, steps_per_contact, exact_modes=exact_modes)
                for law in laws), key=lambda x: x.dt_max)
     if dt is None:
         return lim.dt_max, lim
