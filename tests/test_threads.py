@@ -60,3 +60,39 @@ def test_a_sweep_member_of_few_beads_runs_on_one_thread(tmp_path):
         assert json.loads((tmp_path / "m" / "summary.json").read_text())["n_particles"] == 50
     finally:
         _numba.limit_threads(None)
+
+
+def test_a_fluid_step_sets_the_threads_for_its_cells():
+    """The fluid's loops run at the threads its cells call for (2,700 cells: one), whatever the last
+    parallel loop of the process took."""
+    from dumpflow.case import build_model, load_case
+    m = build_model(load_case("sloshing", ["time.end=0.01"]))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    m.step()
+    assert numba.get_num_threads() == _numba.threads_for(m.grid.n_cells) == 1
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="one thread only on this machine")
+def test_the_fluid_is_the_same_to_the_bit_on_one_thread_and_two():
+    """The fluid's parallel loops (the momentum predictor, k-epsilon's transport) split their
+    cells between threads; each cell writes only itself, so two threads give the flow of one to the
+    bit: a 3D dam break with k-epsilon, 12 steps."""
+    import numpy as np
+    from dumpflow.case import build_model, load_case
+    over = ["dimension=3", "dam_break.tank_depth=0.04", "dam_break.tank_length=0.4", "fluid.grid.cell_size=0.01",
+            "fluid.turbulence.type=k-epsilon"]
+    states = []
+    for n in (1, 2):
+        try:
+            _numba.request_threads(n)
+            m = build_model(load_case("dam-break", over))
+            for _ in range(12):
+                m.step()
+            assert numba.get_num_threads() == n
+            s = m.state
+            states.append([a.copy() for a in (*s.vel, s.F, s.k, s.eps, m.problem.p)])
+        finally:
+            _numba.request_threads(None)
+    for a, b in zip(*states):
+        assert np.array_equal(a, b)
+    assert np.abs(states[0][0]).max() > 0.01        # the water moved

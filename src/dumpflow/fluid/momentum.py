@@ -36,12 +36,20 @@ alternated: the 2D hopper's state at 0.35 s 0.342-0.352 -> 0.279-0.289 ms a step
 of 35,937 cells 0.83 of the time.  Taking the cross axes' arrays out of their tuples once per
 call (the axes written out, not looped over) was faster still in 3D (0.70) but, from one process
 to the next, either as fast as before or 1.6x slower on the 2D hopper: not kept.
+
+The loop over the first axis is parallel (``prange``; each face writes only itself, so the same
+bits at any thread count, tested), at the threads the grid's cells call for (``models.fluid``).
+Compiled so, it is faster on one thread too: hopper-3d's state, the three axes 7.5-7.8 -> 6.2-6.4
+ms a step on one thread, 5.1 ms on two; the 2D hopper's 284 -> 288 us on one (4 alternated
+rounds each, one process).  The same change was slower on one thread for the cheaper loops
+(the scalars' advection, the strain rate, the water fraction's sweeps: +9 to +30 us a call on
+the 2D hopper's 2,700 cells): they stay serial.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from .._numba import njit, njit_inline
+from .._numba import njit, njit_inline, njit_parallel, prange
 from .advection import face_value
 
 
@@ -96,7 +104,7 @@ def _pick(d, I, J, K):
     return I if d == 0 else (J if d == 1 else K)
 
 
-@njit
+@njit_parallel
 def predictor(params, d, vel, rho_face, void_fraction_face, void_fraction_mu, inv_mu, rho, widths, dists, areas,
               open_face, g_d, source, g, n, active, dt, out):
     """u*_d on every open face of axis d (``void_fraction_mu`` = a (mu + mu_t) at cells [Pa s], ghosts
@@ -108,7 +116,7 @@ def predictor(params, d, vel, rho_face, void_fraction_face, void_fraction_mu, in
     wd = widths[d]
     dd = dists[d]
     mu = void_fraction_mu
-    for i in range(ni):
+    for i in prange(ni):
         for j in range(nj):
             for k in range(nk):
                 I, J, K = np.uint64(i + gx), np.uint64(j + gy), np.uint64(k + gz)

@@ -37,7 +37,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from .._numba import njit, njit_inline
+from .._numba import njit, njit_inline, njit_parallel, prange
 from ..grid import NO_SLIP
 
 KAPPA, E_LOG, YPLUS_LAM = 0.41, 9.8, 11.06
@@ -222,13 +222,16 @@ def _face(A, F, N, dist, k, eps, kP, eP, nu, nut, nu_c, nut_c, sk, se):
     return A[F] * (nuf + ntf / sk) * (k[N] - kP) / dist, A[F] * (nuf + ntf / se) * (eps[N] - eP) / dist
 
 
-@njit
+@njit_parallel
 def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1, C_2, sk, se, k_new, e_new, nu_c, nut_c):
     """k_new, e_new from k, eps one step on (the sinks implicit); ``nu_c``, ``nut_c``: work.
     The six faces of a cell are written out, not looped over with the face's arrays chosen in
     the loop, and the neighbours' diffusivities read from ``_diffusivities``: the kernel on a
     3D dam break of 35,937 cells 0.80-0.88 of the time (one process, alternated), the same
-    result to the bit."""
+    result to the bit.  Its loop over the first axis is parallel (each cell writes only itself:
+    the same bits at any thread count), and compiled so it is faster on one thread too:
+    hopper-3d's state 5.1-6.7 -> 2.5-3.1 ms a call (1.4-1.5 ms on two threads), the 2D hopper's
+    380-406 -> 272-285 us (three rounds each, one process)."""
     u0, u1, u2 = vel
     a0, a1, a2 = ga.area
     d0, d1, d2 = ga.dist
@@ -240,7 +243,7 @@ def _transport(k, eps, adv_k, adv_e, s2, water, mu, rho, vel, ga, dt, C_mu, C_1,
     _diffusivities(k, eps, mu, rho, C_mu, nu_c, nut_c)
     k_new[...] = k
     e_new[...] = eps
-    for i in range(nx):
+    for i in prange(nx):
         for j in range(ny):
             for kk in range(nz):
                 I, J, K = i + gx, j + gy, kk + gz

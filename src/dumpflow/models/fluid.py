@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from .._numba import use_threads_for
 from ..errors import SimulationDiverged
 from ..fluid.advection import Upwind
 from ..fluid.free_surface import THINCVOF
@@ -299,6 +300,10 @@ class FluidModel(PhasedModel):
         ctx.dt = self._choose_dt(ctx.t_limit, ctx.limits)
 
     def _free_surface(self, ctx: StepContext) -> None:
+        # the fluid's loops (the first of its phases here) run at the threads the grid's cells call
+        # for, as the DEM's at its particles' (``_numba.threads_for``): the 2D hopper's 2,700 cells
+        # and hopper-3d's 35,100 one thread, unless --threads asks for more
+        use_threads_for(self.grid.n_cells)
         s, gr, dt = self.state, self.grid, ctx.dt
         nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))     # per-axis Courant <= vof_courant
         work = {"indicator": s.work["indicator"], "flux": s.work["flux"], "ones": self._ones}
