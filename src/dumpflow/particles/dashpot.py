@@ -50,7 +50,9 @@ and 1.014 converged), as the tangential dashpot is slowed by phi(X) ~ 0.8 (X ~ 0
 bed is the explicit scheme's within the seeds' spread (5 seeds: h99 0.08034 +- 0.00043 against
 0.08046 +- 0.00064 m, solid fraction 0.504 both).  The force kernel costs ~40 % more a step than
 the explicit one (its rates: 49 -> 69 us on the 2D hopper's state at 0.6 s), so the DEM takes
-~0.7 of the explicit time per simulated second.
+0.7-0.8 of the explicit time per simulated second (the 2D hopper's DEM 2.6 -> 1.9-2.1 s,
+settle-box's run 31.6 -> 24.6 s: its dense bed has more contacts a particle, each one's phi an
+expm1).
 """
 from __future__ import annotations
 
