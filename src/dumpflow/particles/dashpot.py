@@ -104,16 +104,20 @@ def _unit_scales(dp, dt, cn, ct, rates_i, rates_j, mob_i, mob_j):
 
 
 @njit
+def _scale(mode, dt, c, rates_i, rates_j, mob_i, mob_j):
+    """phi(X), X = dt (S_i + S_j) of one mode (0 normal, 1 tangential), each particle's S at least
+    this contact's own c times its mobility (module docstring)."""
+    return decay_factor(dt * (max(rates_i[mode], c * mob_i[mode]) + max(rates_j[mode], c * mob_j[mode])))
+
+
+@njit
 def _exponential_scales(dp, dt, cn, ct, rates_i, rates_j, mob_i, mob_j):
-    xn = dt * (max(rates_i[0], cn * mob_i[0]) + max(rates_j[0], cn * mob_j[0]))
-    xt = dt * (max(rates_i[1], ct * mob_i[1]) + max(rates_j[1], ct * mob_j[1]))
-    return decay_factor(xn), decay_factor(xt)
+    return _scale(0, dt, cn, rates_i, rates_j, mob_i, mob_j), _scale(1, dt, ct, rates_i, rates_j, mob_i, mob_j)
 
 
 @njit
 def _tangential_scales(dp, dt, cn, ct, rates_i, rates_j, mob_i, mob_j):
-    xt = dt * (max(rates_i[1], ct * mob_i[1]) + max(rates_j[1], ct * mob_j[1]))
-    return 1.0, decay_factor(xt)
+    return 1.0, _scale(1, dt, ct, rates_i, rates_j, mob_i, mob_j)
 
 
 dashpot_scales = law_dispatcher("dashpot_scales", 7, {ExplicitDashpot: _unit_scales,
