@@ -49,7 +49,8 @@ sliding, near 45 deg, moves (at 45 deg v_t / v_t0 0.697 and omega R / v_t0 0.758
 and 1.014 converged), as the tangential dashpot is slowed by phi(X) ~ 0.8 (X ~ 0.5).  settle-slab's
 bed is the explicit scheme's within the seeds' spread (5 seeds: h99 0.08034 +- 0.00043 against
 0.08046 +- 0.00064 m, solid fraction 0.504 both).  The force kernel costs ~40 % more a step than
-the explicit one (its rates: 49 -> 69 us on the 2D hopper's state at 0.6 s), so the DEM takes
+the explicit one (49 -> 69 us on the 2D hopper's state at 0.6 s; 57 us with the expm1 of phi
+replaced by a cheap stand-in, an experiment: the libm call is most of it), so the DEM takes
 0.7-0.8 of the explicit time per simulated second (the 2D hopper's DEM 2.6 -> 1.9-2.1 s,
 settle-box's run 31.6 -> 24.6 s: its dense bed has more contacts a particle, each one's phi an
 expm1).
