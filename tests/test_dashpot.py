@@ -118,8 +118,8 @@ def test_an_oblique_impact_with_the_tangential_scheme_spins_and_slides_as_the_ex
     velocity and spin within 2.5 % of the converged explicit scheme (omega dt ~ 0.0008), averaged over
     the phase (measured: at most 1.95 %, the spin at 20 deg).  Near 45 deg, where the contact
     passes from sticking to sliding, the weaker tangential dashpot (c phi(X), X ~ 0.5) moves the
-    passage: at 45 deg
-    v_t / v_t0 0.697 and omega R / v_t0 0.758 against 0.594 and 1.014 converged (README)."""
+    passage: at 45 deg v_t / v_t0 0.697 and omega R / v_t0 0.758 against 0.594 and 1.014 converged
+    (README)."""
     ref = oblique("explicit", angle, 0.0, dt=2e-6)
     got = np.mean([oblique("exponential-tangential", angle, q) for q in np.linspace(0.0, 0.95, 8)], axis=0)
     assert got[1:] == pytest.approx(ref[1:], rel=0.025)

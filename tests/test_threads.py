@@ -63,8 +63,8 @@ def test_a_sweep_member_of_few_beads_runs_on_one_thread(tmp_path):
 
 
 def test_a_fluid_step_sets_the_threads_for_its_cells():
-    """The fluid's loops run at the threads its cells call for (2,700 cells: one), whatever the last
-    parallel loop of the process took."""
+    """The fluid's loops run at the threads its cells call for (sloshing's 10,800 cells: one),
+    whatever the last parallel loop of the process took."""
     from dumpflow.case import build_model, load_case
     m = build_model(load_case("sloshing", ["time.end=0.01"]))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)

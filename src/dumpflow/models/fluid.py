@@ -257,8 +257,16 @@ class FluidModel(PhasedModel):
             if self.grid.active[d]:
                 fill_velocity_ghosts(vel[d], d, self._g, self._n, self.grid.side_kind)
 
+    def _parallel_loops(self) -> None:
+        """The threads the fluid's parallel loops (the predictor, k-epsilon's transport) take: what
+        the grid's cells call for (``_numba.threads_for``), as the DEM's take its particles': the 2D
+        hopper's 2,700 cells and hopper-3d's 35,100 one, unless --threads asks for more.  Set where
+        they are called, not once a step: the DEM's sub-steps in between set their own."""
+        use_threads_for(self.grid.n_cells)
+
     def _momentum(self, dt):
         s, gr = self.state, self.grid
+        self._parallel_loops()
         self._fill_velocity_ghosts(s.vel)
         active = np.array(gr.active)
         for d in range(3):
@@ -300,10 +308,6 @@ class FluidModel(PhasedModel):
         ctx.dt = self._choose_dt(ctx.t_limit, ctx.limits)
 
     def _free_surface(self, ctx: StepContext) -> None:
-        # the fluid's loops (the first of its phases here) run at the threads the grid's cells call
-        # for, as the DEM's at its particles' (``_numba.threads_for``): the 2D hopper's 2,700 cells
-        # and hopper-3d's 35,100 one thread, unless --threads asks for more
-        use_threads_for(self.grid.n_cells)
         s, gr, dt = self.state, self.grid, ctx.dt
         nsub = max(1, math.ceil(self._axis_rate * dt / self.vof_courant - 1e-9))     # per-axis Courant <= vof_courant
         work = {"indicator": s.work["indicator"], "flux": s.work["flux"], "ones": self._ones}
@@ -328,6 +332,7 @@ class FluidModel(PhasedModel):
         self._projection(ctx.dt)
 
     def _turbulence(self, ctx: StepContext) -> None:
+        self._parallel_loops()
         self._fill_velocity_ghosts(self.state.vel)
         self.turbulence.transport(self.state, self.grid, ctx.dt, self._scheme)
 

@@ -68,20 +68,19 @@ TangentialExponentialDashpot = namedtuple("TangentialExponentialDashpot", "unuse
 
 DASHPOTS = {"explicit": ExplicitDashpot(0), "exponential": ExponentialDashpot(0),
             "exponential-tangential": TangentialExponentialDashpot(0)}
-PAIR_COLUMNS = {ExplicitDashpot: 6, ExponentialDashpot: 8, TangentialExponentialDashpot: 8}
-"""Columns of ``NeighborList.pair``: force and torque (6), then each entry's active dashpots
-c_n, c_t (0 where the contact is clipped or slides) for the particle's damping rates."""
-RATE_ROWS = {ExplicitDashpot: False, ExponentialDashpot: True, TangentialExponentialDashpot: True}
-"""Whether the scheme keeps each particle's damping rates S_n, S_t (particles x 2, [1/s])."""
 EXACT_MODES = {ExplicitDashpot: (), ExponentialDashpot: ("normal", "tangential"),
                TangentialExponentialDashpot: ("tangential",)}
 """The contact modes whose dashpot the scheme decays exactly, so that the spring alone bounds
-their step (``timestep``)."""
+their step (``timestep``).  A scheme with any keeps each particle's damping rates S_n, S_t
+(particles x 2, [1/s]) and two more columns a list entry (``PAIR_COLUMNS``)."""
+PAIR_COLUMNS = {cls: 8 if modes else 6 for cls, modes in EXACT_MODES.items()}
+"""Columns of ``NeighborList.pair``: force and torque (6), then each entry's active dashpots
+c_n, c_t (0 where the contact is clipped or slides) for the particle's damping rates."""
 
 
 def keeps_rates(name: str) -> bool:
-    """``RATE_ROWS`` of the scheme named ``name`` (``dem.dashpot``)."""
-    return RATE_ROWS[type(DASHPOTS[name])]
+    """Whether the scheme named ``name`` (``dem.dashpot``) keeps the particles' damping rates."""
+    return bool(EXACT_MODES[type(DASHPOTS[name])])
 
 
 def exact_modes(name: str) -> tuple:
