@@ -88,6 +88,10 @@ def test_figure_jobs_run_in_a_second_process_and_report_its_errors():
     here = FigureJobs(background=False)
     here.submit(os.getpid)
     assert here.wait() == [os.getpid()]
+    # a job that would slow the run here (an animation's frame) is not drawn here
+    ran = []
+    assert not here.submit(ran.append, 1, worker_only=True)
+    assert ran == [] and here.wait() == []
 
 
 @pytest.mark.skipif(not hasattr(os, "getpriority"), reason="no thread priorities here")

@@ -279,6 +279,8 @@ def build_writers(case: Case, model, out) -> list:
         writers.append(wr.ParaViewWriter(sc.every(pv, end)))
     if o.animation_interval > 0:
         writers.append(wr.FrameWriter(sc.every(o.animation_interval, end)))
+        if o.figures:                        # drawn from the frames as they are taken
+            writers.append(wr.AnimationWriter(case, writers[-1].times))
     if o.checkpoint_interval > 0:
         writers.append(wr.CheckpointWriter(o.checkpoint_interval))
     if o.figures:

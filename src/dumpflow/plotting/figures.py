@@ -7,7 +7,7 @@
 * ``deposit.png``         the deposit's thickness profile at the end, with its width and height
 * ``grading.png``         a graded material's sieve curve, asked and drawn (mass passing)
 * ``animation.mp4``       water and beads over time, with ``output.animation_interval``
-                          (``animation.gif`` with ``output.animation_format = "gif"``)
+                          (``animation.gif`` with ``output.animation_format = "gif"``; ``animation``)
 All lengths in m, times in s.  Drawing uses the non-interactive Agg backend
 and each file is written atomically.
 """
@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import io
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -136,90 +135,6 @@ def _frame(ax, case, snap):
     top = min(hi[1], lo[1] + step * math.ceil((top - lo[1]) / step + 1.0 - 1e-9))
     ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], top), xlabel="x [m]", ylabel="y [m]")
     ax.set_aspect("equal")
-
-
-def write_animation(path: Path, case, frames) -> Path:
-    """figures/animation.mp4 (H.264 through imageio-ffmpeg, which ships its own ffmpeg) or,
-    with ``output.animation_format = "gif"``, animation.gif (Pillow): water and beads over
-    time, 10 frames per second; ``path`` names the folder and stem, the suffix follows the format.
-
-    The axes, ticks and labels are drawn once; each frame only updates the water's
-    mesh, the beads' positions and the title and redraws those artists over the saved
-    background (blitting).  Redrawing the whole figure per frame, ticks and text
-    included, took 8.8 s for the 51 frames of the 2D hopper, ~100 ms a frame.
-    """
-    import matplotlib.pyplot as plt
-    lo, hi = np.asarray(case.domain.lower), np.asarray(case.domain.upper)
-    fig, ax = plt.subplots(figsize=(8, 3.4))
-    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), xlabel="x [m]", ylabel="y [m]")
-    ax.set_aspect("equal")
-    first = frames[0]
-    water = _water(ax, first, animated=True)
-    beads, fixed = _beads(ax, first, size=3, label=False, animated=True) or (None, None)
-    title = ax.set_title(" ", animated=True)
-    moving = [a for a in (water, beads, fixed, title) if a is not None]
-    fig.tight_layout()
-    fig.canvas.draw()
-    background = fig.canvas.copy_from_bbox(fig.bbox)
-    images = []
-    for fr in frames:
-        fig.canvas.restore_region(background)
-        if water is not None:
-            water.set_array(fr["water_fraction"])
-        if beads is not None:
-            p, mob = fr["particles"], fr["mobile"]
-            beads.set_offsets(p[mob, :2])
-            if fixed is not None:
-                fixed.set_offsets(p[~mob, :2])
-        title.set_text(f"{case.name}, t = {fr['t']:.2f} s")
-        for art in moving:
-            ax.draw_artist(art)
-        fig.canvas.blit(fig.bbox)
-        images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
-    plt.close(fig)
-    fmt = case.output.animation_format
-    path = Path(path).with_suffix("." + fmt)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.{fmt}")
-    try:
-        (_write_mp4 if fmt == "mp4" else _write_gif)(tmp, images)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
-
-
-def _write_mp4(path: Path, images: list) -> None:
-    """H.264 in yuv420p (what every player reads), the frame padded to even sizes with white."""
-    import imageio_ffmpeg
-    h, w = images[0].shape[:2]
-    H, W = h + h % 2, w + w % 2
-    writer = imageio_ffmpeg.write_frames(str(path), (W, H), fps=10, codec="libx264", pix_fmt_out="yuv420p",
-                                         quality=8, macro_block_size=1, ffmpeg_log_level="error")
-    writer.send(None)
-    try:
-        for im in images:
-            if (H, W) != (h, w):
-                im = np.pad(im, ((0, H - h), (0, W - w), (0, 0)), constant_values=255)
-            writer.send(np.ascontiguousarray(im))
-    finally:
-        writer.close()
-
-
-def _write_gif(path: Path, images: list) -> None:
-    from PIL import Image
-    pics = [Image.fromarray(im) for im in images]
-    # one palette for every frame (from the first, middle and last: the colours do not
-    # change): mapping a frame onto it is ~10x faster than quantising each frame afresh
-    # (1.0 s of 2.2 s for the hopper's 51 frames) and the colours do not flicker
-    picks = [pics[0], pics[len(pics) // 2], pics[-1]]
-    strip = Image.new("RGB", (picks[0].width, picks[0].height * len(picks)))
-    for k, im in enumerate(picks):
-        strip.paste(im, (0, k * im.height))
-    palette = strip.quantize(colors=255)
-    frames_p = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in pics]
-    frames_p[0].save(path, format="GIF", save_all=True, append_images=frames_p[1:], duration=100, loop=0)
 
 
 def _pyplot():
@@ -374,7 +289,8 @@ def run_figures(folder, case, header, rows, particles, frames=(), deposit_top=No
         plt.close(fig)
         written.append(folder / "sloshing.png")
     if len(frames) > 1:
-        written.append(write_animation(folder / "animation", case, list(frames)))
+        from .animation import write_animation
+        written.append(write_animation(folder / "animation", case, frames))
     return written
 
 

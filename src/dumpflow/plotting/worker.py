@@ -135,9 +135,12 @@ class FigureJobs:
         self.background = background
         self.jobs: list[Future] = []
 
-    def submit(self, fn, *args, start_worker: bool = False, beside: bool = False) -> None:
+    def submit(self, fn, *args, start_worker: bool = False, beside: bool = False,
+               worker_only: bool = False) -> bool:
         """Start ``fn(*args)``: in the worker, or here; with ``beside``, here at once while the
-        worker is busy with other jobs (both processes draw, neither waits for the other)."""
+        worker is busy with other jobs (both processes draw, neither waits for the other); with
+        ``worker_only``, only in the worker (a job that would slow the run if done here, such as
+        an animation's frame: ``writers.AnimationWriter``).  False when it was not started."""
         pool = _executor(start_worker) if self.background else None
         if pool is not None and not (beside and _busy()):
             try:
@@ -145,12 +148,15 @@ class FigureJobs:
                 _pending.add(job)
                 job.add_done_callback(_pending.discard)
                 self.jobs.append(job)
-                return
+                return True
             except RuntimeError:                      # the worker broke: draw here
                 pass
+        if worker_only:
+            return False
         done: Future = Future()
         done.set_result(fn(*args))
         self.jobs.append(done)
+        return True
 
     def wait(self) -> list:
         jobs, self.jobs = self.jobs, []

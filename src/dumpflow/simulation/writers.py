@@ -195,10 +195,10 @@ costs ~1.5 s of CPU (a Python with matplotlib), which a shorter run does not win
 
 
 class FiguresWriter(Writer):
-    """The paper's figures and the animation (``figures/``): each snapshot's figures as soon as
-    it is taken, the run's (gauges, deposit, animation) at the end; in a second process while
-    the run goes on once it has taken ``WORKER_AFTER_S`` (``plotting.worker``), else here;
-    ``close`` waits for them."""
+    """The paper's figures (``figures/``): each snapshot's figures as soon as it is taken, the
+    run's (gauges, deposit) at the end; in a second process while the run goes on once it has
+    taken ``WORKER_AFTER_S`` (``plotting.worker``), else here; ``close`` waits for them.  The
+    animation is ``AnimationWriter``'s."""
 
     name = "figures"
 
@@ -224,15 +224,64 @@ class FiguresWriter(Writer):
         if sim.status not in ("completed", "interrupted", "diverged"):
             return
         from ..plotting.figures import run_figures, snapshot_figures
-        ts, snaps, frames = sim.writer("timeseries"), sim.writer("snapshots"), sim.writer("frames")
+        ts, snaps = sim.writer("timeseries"), sim.writer("snapshots")
         for snap in (snaps.records() if snaps else []):
             if snap["t"] not in self._drawn:        # taken before the checkpoint a resume continues
                 self.jobs.submit(snapshot_figures, sim.out / "figures", self.case, snap)
         from ..diagnostics.probes import DepositProbe
         deposit = next((pr for pr in ts.probes if isinstance(pr, DepositProbe)), None)
+        # the animation is the AnimationWriter's
         self.jobs.submit(run_figures, sim.out / "figures", self.case, ts.header, list(ts.rows),
-                         sim.final_particles(), frames.records() if frames else [],
-                         deposit.top if deposit is not None else None)
+                         sim.final_particles(), (), deposit.top if deposit is not None else None)
+
+    def close(self, sim):
+        self.jobs.wait()
+
+
+class AnimationWriter(Writer):
+    """``figures/animation.mp4`` (``plotting.animation``), drawn frame by frame in the figure
+    worker as the frames writer takes them, while the run goes on, and saved at the end.  A frame
+    is never drawn here during the run (it would slow it): the frames the worker did not draw (it
+    was not running yet, or the run resumed from a checkpoint) are sent to it once it runs, or
+    drawn at the end with the other figures.  Its times are the frames writer's, and it comes
+    after that writer (``case.build``)."""
+
+    name = "animation"
+
+    def __init__(self, case, times):
+        from ..plotting.animation import spec
+        from ..plotting.worker import FigureJobs
+        self.spec = spec(case)
+        self.times = tuple(times)
+        self.jobs = FigureJobs()
+        self.sent = 0                       # the frames handed to the worker, in order
+
+    @staticmethod
+    def _path(sim):
+        return sim.out / "figures" / "animation"
+
+    def start(self, sim):
+        self._send(sim, start_worker=False)
+
+    def write(self, sim):
+        self._send(sim, start_worker=sim.step_wall_time > WORKER_AFTER_S)
+
+    def _send(self, sim, start_worker: bool) -> None:
+        from ..plotting.animation import draw_frame
+        frames = sim.writer("frames").records()
+        while self.sent < len(frames):
+            if not self.jobs.submit(draw_frame, self._path(sim), self.spec, self.sent, frames[self.sent],
+                                    start_worker=start_worker, worker_only=True):
+                return
+            self.sent += 1
+
+    def finish(self, sim):
+        from ..plotting import animation
+        frames = sim.writer("frames").records()
+        if sim.status in ("completed", "interrupted", "diverged") and len(frames) > 1:
+            self.jobs.submit(animation.finish, self._path(sim), self.spec, list(frames), self.sent)
+        elif self.sent:
+            self.jobs.submit(animation.drop, self._path(sim))
 
     def close(self, sim):
         self.jobs.wait()
