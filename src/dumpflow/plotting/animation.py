@@ -33,7 +33,7 @@ class Animation:
     def __init__(self, path, name: str, lower, upper, fmt: str, first: dict):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
-        from .figures import _beads, _water
+        from .artists import beads, water
         self.name, self.fmt = name, fmt
         self.path = Path(path).with_suffix("." + fmt)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp.{fmt}")
@@ -44,8 +44,8 @@ class Animation:
         ax = fig.subplots()
         ax.set(xlim=(lower[0], upper[0]), ylim=(lower[1], upper[1]), xlabel="x [m]", ylabel="y [m]")
         ax.set_aspect("equal")
-        self.water = _water(ax, first, animated=True)
-        self.beads, self.fixed = _beads(ax, first, size=3, label=False, animated=True) or (None, None)
+        self.water = water(ax, first, animated=True)
+        self.beads, self.fixed = beads(ax, first, size=3, label=False, animated=True) or (None, None)
         self.title = ax.set_title(" ", animated=True)
         self.moving = [a for a in (self.water, self.beads, self.fixed, self.title) if a is not None]
         fig.tight_layout()

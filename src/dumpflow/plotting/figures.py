@@ -21,6 +21,7 @@ import numpy as np
 
 from ..output.files import write_atomic
 from ..particles.walls import points_at
+from .artists import beads, water
 
 
 PNG_COMPRESSION = 1
@@ -55,47 +56,7 @@ def _save(fig, path: Path, layout=None) -> None:
     write_atomic(path, buf.getvalue())
 
 
-def _water_colours():
-    """Blues up to 1/1.4 of its range: F = 1 a clear mid blue (beads and arrows stay visible on it)."""
-    from matplotlib import colormaps
-    from matplotlib.colors import ListedColormap
-    return ListedColormap(colormaps["Blues"](np.linspace(0.0, 1.0 / 1.4, 256)), name="water")
-
-
 FORCE_MAX_WEIGHTS = 20.0                             # the contact-force scale: 0 .. 20 bead weights
-
-
-def _water(ax, snap, colorbar=False, **kw):
-    """The water fraction F on the grid; with ``colorbar``, its scale beside the axes."""
-    if "water_fraction" not in snap:
-        return None
-    X, Y = np.meshgrid(snap["x_faces"], snap["y_faces"], indexing="ij")
-    mesh = ax.pcolormesh(X, Y, snap["water_fraction"], shading="flat", cmap=_water_colours(), vmin=0.0, vmax=1.0,
-                         **kw)
-    if colorbar:
-        cb = ax.figure.colorbar(mesh, ax=ax, fraction=0.03, pad=0.01, ticks=[0, 0.5, 1])
-        cb.set_label("water fraction F [-]")
-    return mesh
-
-
-def _beads(ax, snap, color="sienna", size=4, label=True, **kw):
-    """The mobile beads and the fixed ones (black): their two scatter artists (the second None
-    without fixed beads), or None without particles."""
-    if "particles" not in snap:
-        return None
-    p, mob = snap["particles"], snap["mobile"]
-    r = np.asarray(snap.get("radius", np.zeros(len(p))))[mob]
-    if label and len(r) and r.max() > 1.01 * r.min():
-        # graded material: the beads coloured by their diameter, on a colour bar of their own
-        beads = ax.scatter(p[mob, 0], p[mob, 1], s=size, c=2e3 * r, cmap="copper", lw=0, label="beads", **kw)
-        ax.figure.colorbar(beads, ax=ax, fraction=0.03, pad=0.01).set_label("bead diameter [mm]")
-    else:
-        beads = ax.scatter(p[mob, 0], p[mob, 1], s=size, c=color, lw=0, label="beads" if label else None, **kw)
-    fixed = None
-    if (~mob).any():
-        fixed = ax.scatter(p[~mob, 0], p[~mob, 1], s=size, c="k", lw=0,
-                           label="fixed particles (door leaves, hull)" if label else None, **kw)
-    return beads, fixed
 
 
 def _walls(ax, case, t=None):
@@ -178,12 +139,12 @@ def snapshot_figure(case, snap):
     """Water (F, with its colour bar), the markers as the flow's texture, beads, walls (Fig. 3)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 3.8))
-    _water(ax, snap, colorbar=True)
+    water(ax, snap, colorbar=True)
     if "markers" in snap:
         m = snap["markers"]
         # small, dark and half transparent: 38,000 of them draw the flow's texture, not grain
         ax.scatter(m[:, 0], m[:, 1], s=0.15, c="k", lw=0, alpha=0.35, rasterized=True, label="markers")
-    _beads(ax, snap)
+    beads(ax, snap)
     _walls(ax, case, snap.get("t"))
     _frame(ax, case, snap)
     ax.set_title(f"{case.name}: water, beads and markers, t = {snap['t']:.2f} s")
@@ -196,7 +157,7 @@ def vectors_figure(case, snap, reference=0.5):
     """Water velocity [m/s] in the wet cells with a ``reference`` arrow, beads and walls (Fig. 5)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 3.8))
-    _water(ax, snap)
+    water(ax, snap)
     xc = 0.5 * (snap["x_faces"][1:] + snap["x_faces"][:-1])
     yc = 0.5 * (snap["y_faces"][1:] + snap["y_faces"][:-1])
     X, Y = np.meshgrid(xc, yc, indexing="ij")
@@ -215,12 +176,12 @@ def vectors_figure(case, snap, reference=0.5):
                   angles="xy", scale_units="xy", scale=u_ref / (3.0 * spacing), width=0.0015, color="k")
     ax.quiverkey(q, 0.88, 1.04, reference, f"{reference:g} m/s", labelpos="E", coordinates="axes",
                  fontproperties={"size": 8})
-    beads = "particles" in snap
-    if beads:
-        _beads(ax, snap, size=3, label=False)
+    with_beads = "particles" in snap
+    if with_beads:
+        beads(ax, snap, size=3, label=False)
     _walls(ax, case, snap.get("t"))
     _frame(ax, case, snap)
-    ax.set_title(f"{case.name}: water velocity{' with the beads' if beads else ''}, t = {snap['t']:.2f} s",
+    ax.set_title(f"{case.name}: water velocity{' with the beads' if with_beads else ''}, t = {snap['t']:.2f} s",
                  loc="left")
     return fig
 
@@ -232,7 +193,7 @@ def contact_figure(case, snap):
     from matplotlib.collections import LineCollection
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(9, 3.8))
-    _water(ax, snap)
+    water(ax, snap)
     p, mob = snap["particles"], snap["mobile"]
     ax.scatter(p[mob, 0], p[mob, 1], s=4, c="0.8", lw=0)
     if (~mob).any():
