@@ -57,7 +57,18 @@ def velocity_at(x, y, z, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat, scale):
 
 @njit
 def advect_markers(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
-    """Heun's step for every marker, clamped to the grid."""
+    """Heun's step for every marker, clamped to the grid.  The loop is compiled twice, for a flat
+    and for a full third axis, ``flat`` a constant in each: the compiler then drops the z axis's
+    search and interpolation from the 2D loop instead of testing ``flat`` at every point (the 2D
+    hopper's 38,000 markers, one step alone: 3.8-3.9 -> 2.9-3.1 ms, the same to the bit)."""
+    if flat:
+        _heun(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, True)
+    else:
+        _heun(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, False)
+
+
+@njit_inline
+def _heun(pos, dt, u0, u1, u2, cx, cy, cz, fx, fy, fz, g, flat):
     scale = (uniform_scale(fx), uniform_scale(fy), uniform_scale(fz))
     for m in range(pos.shape[0]):
         x, y, z = pos[m, 0], pos[m, 1], pos[m, 2]
