@@ -110,12 +110,15 @@ def write_netcdf(ds, path) -> Path:
 
 
 def write_npz(path, snapshots: list[dict]) -> None:
-    """Snapshots as one .npz (keys ``s{i}_{name}``), written atomically."""
+    """Snapshots as one .npz (keys ``s{i}_{name}``), written atomically.  Not compressed: the
+    2D hopper's snapshots (floats: the markers, the velocities) shrank only 4.37 -> 4.07 MB
+    deflated, for 193 ms of CPU against 6 ms stored (its frames 0.92 -> 0.60 MB, 44 against 15 ms);
+    they are written at the run's end, beside its figures."""
     import io
     arrays = {}
     for i, snap in enumerate(snapshots):
         for k, v in snap.items():
             arrays[f"s{i}_{k}"] = np.asarray(v)
     buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
+    np.savez(buf, **arrays)
     write_atomic(path, buf.getvalue())
