@@ -192,7 +192,7 @@ def test_a_sliding_sphere_decelerates_at_mu_g_and_rolls_at_five_sevenths(dashpot
     assert p.vel[0, 0] == pytest.approx(-p.omega[0, 2] * R, rel=1e-3)
 
 
-def test_the_settled_slab_is_the_explicit_schemes(tmp_path):
+def test_the_settled_slab_is_the_explicit_schemes():
     """settle-slab (660 beads, 1 s), the means of 3 seeds at each scheme's own step: the exponential
     scheme's bed within 3 % of the explicit scheme's, height and solid fraction, the tangential one's
     within 1 %.  It is lower and denser, beyond the
@@ -202,9 +202,9 @@ def test_the_settled_slab_is_the_explicit_schemes(tmp_path):
     slowed): kinetic energy at 1 s up to 8e-8 J (1 mm/s rms), the explicit scheme's ~1e-9 J."""
     beds = {}
     for dashpot in ("explicit", "exponential", "exponential-tangential"):
-        runs = [dumpflow.run("settle-slab", out=tmp_path / f"{dashpot}{seed}", overrides=[
-            f"dem.dashpot={dashpot}", "dem.dt=auto", f"particles.insertion.seed={seed}", "output.figures=false",
-            "output.paraview_interval=0"]) for seed in (1, 2, 3)]
+        # no run folder: the beds are what is compared (files cost ~10 % of a slab's run)
+        runs = [dumpflow.run("settle-slab", out=None, overrides=[
+            f"dem.dashpot={dashpot}", "dem.dt=auto", f"particles.insertion.seed={seed}"]) for seed in (1, 2, 3)]
         beds[dashpot] = (np.mean([s["bed_height_m"] for s in runs]), np.mean([s["solid_fraction"] for s in runs]),
                          runs[0]["dem_steps"], max(s["kinetic_energy_J"] for s in runs),
                          sum(s["n_particles_lost"] for s in runs))
