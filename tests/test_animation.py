@@ -70,8 +70,13 @@ def test_an_abandoned_animation_leaves_no_file(tmp_path):
     for k, fr in enumerate(frames[:2]):
         animation.draw_frame(path, spec, k, fr)
     assert list(tmp_path.iterdir())                            # the encoder's file, being written
-    animation.drop(path)
+    animation.drop(path, spec)
     assert not list(tmp_path.iterdir()) and not animation._open
+    # the partial file of a process that is gone (a worker that broke) is removed too
+    stale = tmp_path / ".animation.mp4.tmp.mp4"
+    stale.write_bytes(b"partial")
+    animation.drop(path, spec)
+    assert not stale.exists()
 
 
 def test_the_run_draws_its_frames_in_the_worker_as_they_are_taken(tmp_path):
@@ -92,3 +97,35 @@ def test_the_run_draws_its_frames_in_the_worker_as_they_are_taken(tmp_path):
         assert drawn == animation.write_animation(tmp_path / "once" / "animation", case, frames).read_bytes()
     finally:
         worker.stop()
+
+
+@pytest.mark.parametrize("status", ["completed", "failed"])
+def test_the_writer_hands_each_frame_over_and_saves_or_drops_at_the_end(tmp_path, monkeypatch, status):
+    """``AnimationWriter`` with a stand-in for the worker (a thread of this process): each frame
+    handed over as it is taken; a completed run's file is the one drawn at once, a failed run's
+    leaves nothing."""
+    from concurrent.futures import ThreadPoolExecutor
+    from types import SimpleNamespace
+    from dumpflow.simulation.writers import AnimationWriter
+    case = load_case("hopper")
+    frames = _frames()
+    pool = ThreadPoolExecutor(max_workers=1)
+    monkeypatch.setattr(worker, "_executor", lambda start: pool)
+    taken = []
+    sim = SimpleNamespace(out=tmp_path, status="running", step_wall_time=0.0,
+                          writer=lambda name: SimpleNamespace(records=lambda: taken) if name == "frames" else None)
+    w = AnimationWriter(case, [0.02 * k for k in range(1, len(frames))])
+    for k, fr in enumerate(frames):
+        taken.append(fr)
+        (w.start if k == 0 else w.write)(sim)
+        assert w.sent == k + 1
+    sim.status = status
+    w.finish(sim)
+    w.close(sim)
+    pool.shutdown()
+    files = sorted(p.name for p in (tmp_path / "figures").iterdir())
+    if status == "completed":
+        once = animation.write_animation(tmp_path / "once" / "animation", case, frames)
+        assert files == ["animation.mp4"] and (tmp_path / "figures" / "animation.mp4").read_bytes() == once.read_bytes()
+    else:
+        assert files == [] and not animation._open

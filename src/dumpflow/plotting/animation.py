@@ -35,8 +35,7 @@ class Animation:
         from matplotlib.figure import Figure
         from .artists import beads, water
         self.name, self.fmt = name, fmt
-        self.path = Path(path).with_suffix("." + fmt)
-        self.tmp = self.path.with_name(f".{self.path.name}.tmp.{fmt}")
+        self.path, self.tmp = _files(path, fmt)
         self.times: list[float] = []        # the frames drawn, in order
         # a figure of its own, not pyplot's: it outlives the worker's other jobs, which close theirs
         fig = Figure(figsize=(8, 3.4))
@@ -120,6 +119,12 @@ class Animation:
         self.tmp.unlink(missing_ok=True)
 
 
+def _files(path, fmt: str) -> tuple[Path, Path]:
+    """(the animation's file, the temporary file it is encoded into) for ``path``'s folder and stem."""
+    final = Path(path).with_suffix("." + fmt)
+    return final, final.with_name(f".{final.name}.tmp.{fmt}")
+
+
 def _write_gif(path: Path, images: list) -> None:
     from PIL import Image
     pics = [Image.fromarray(im) for im in images]
@@ -195,8 +200,10 @@ def finish(path, spec_: tuple, frames: list, sent: int) -> Path:
     return anim.save()
 
 
-def drop(path) -> None:
-    """The run's animation abandoned (the run failed): nothing of it is left."""
+def drop(path, spec_: tuple) -> None:
+    """The run's animation abandoned (the run failed): nothing of it is left, not even the
+    partial file of a process that drew it and is gone."""
     anim = _open.pop(str(Path(path).resolve()), None)
     if anim is not None:
         anim.drop()
+    _files(path, spec_[3])[1].unlink(missing_ok=True)

@@ -281,7 +281,7 @@ class AnimationWriter(Writer):
         if sim.status in ("completed", "interrupted", "diverged") and len(frames) > 1:
             self.jobs.submit(animation.finish, self._path(sim), self.spec, list(frames), self.sent)
         elif self.sent:
-            self.jobs.submit(animation.drop, self._path(sim))
+            self.jobs.submit(animation.drop, self._path(sim), self.spec)
 
     def close(self, sim):
         self.jobs.wait()
