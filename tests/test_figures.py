@@ -151,3 +151,42 @@ def test_a_snapshot_drawn_again_takes_the_margins_of_its_tight_layout(run, tmp_p
     high["particles"][0, 1] = 0.45
     fg.snapshot_figures(tmp_path / "c", case, high)
     assert len(fg._LAYOUTS) > 3
+
+
+def test_the_figures_read_the_cases_plain_view_as_the_case_and_the_worker_loads_no_model(run, tmp_path):
+    """``case_view.figure_case``: the snapshot's three figures and the run's (gauges, deposit)
+    drawn from the plain view are the Case's to the pixel; the view, pickled into the figure
+    process, draws them there without importing Numba (nor the schema, nor the model)."""
+    import pickle
+    import subprocess
+    import sys
+    from PIL import Image
+    from dumpflow.plotting.case_view import figure_case
+    out, case, snap = run
+    view = figure_case(case)
+    from dumpflow.plotting.redraw import _read_rows, load_final_particles
+    header, rows = _read_rows(out / "timeseries.csv")
+    particles = load_final_particles(out / "particles_final.csv")
+    for name, c in (("case", case), ("view", view)):
+        fg._LAYOUTS.clear()
+        fg.snapshot_figures(tmp_path / name, c, snap)
+        fg.run_figures(tmp_path / name, c, header, rows, particles)
+    files = sorted(p.name for p in (tmp_path / "case").iterdir())
+    assert {"snapshot_0.04.png", "vectors_0.04.png", "contact_forces_0.04.png", "gauges.png", "deposit.png"} <= set(files)
+    assert files == sorted(p.name for p in (tmp_path / "view").iterdir())
+    for f in files:
+        a, b = (np.asarray(Image.open(tmp_path / k / f)) for k in ("case", "view"))
+        assert a.shape == b.shape and (a == b).all(), f
+    # the figure process: the view and the snapshot unpickled and drawn in a fresh interpreter
+    job = tmp_path / "job.pkl"
+    job.write_bytes(pickle.dumps((view, snap, header, rows, particles, str(tmp_path / "worker"))))
+    code = ("import pickle, sys\nfrom pathlib import Path\n"
+            "from dumpflow.plotting import figures\n"
+            f"view, snap, header, rows, particles, folder = pickle.loads(Path({str(job)!r}).read_bytes())\n"
+            "figures.snapshot_figures(folder, view, snap)\nfigures.run_figures(folder, view, header, rows, particles)\n"
+            "print(sorted(m for m in ('numba', 'pydantic', 'dumpflow.case', 'dumpflow.models') if m in sys.modules))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.stdout.split() == ["[]"]
+    assert sorted(p.name for p in (tmp_path / "worker").iterdir()) == files
+

@@ -8,6 +8,19 @@ Python API (the same constructors as the case files)::
 """
 from ._version import __version__  # noqa: E402
 
-from .api import check, run, sweep  # noqa: E402
-
 __all__ = ["__version__", "check", "run", "sweep"]
+
+
+def __getattr__(name):
+    """``dumpflow.run``, ``check`` and ``sweep`` imported at their first use (PEP 562), not with the
+    package: importing any ``dumpflow.X`` imports this package first, and the figure process, which
+    imports only ``dumpflow.plotting`` and ``dumpflow.output``, had loaded the whole model and Numba
+    through ``api`` (``plotting.case_view``)."""
+    if name in ("check", "run", "sweep"):
+        from . import api
+        return getattr(api, name)
+    raise AttributeError(f"module 'dumpflow' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

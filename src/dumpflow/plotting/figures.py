@@ -20,7 +20,6 @@ from pathlib import Path
 import numpy as np
 
 from ..output.files import write_atomic
-from ..particles.walls import points_at
 from .artists import beads, water
 
 
@@ -70,7 +69,11 @@ def _walls(ax, case, t=None):
             continue
         lines = []
         if w.type == "segment":
-            a, b = (w.a, w.b) if w.motion is None or t is None else points_at(w.motion, [w.a, w.b], t)
+            if w.motion is None or t is None:
+                a, b = w.a, w.b
+            else:       # here, not at the module's top: the model's modules (Numba) only for a moving wall
+                from ..particles.walls import points_at
+                a, b = points_at(w.motion, [w.a, w.b], t)
             lines = [((a[0], b[0]), (a[1], b[1]))]
         elif w.type == "box":
             (x0, y0, _), (x1, y1, _) = w.lower, w.upper

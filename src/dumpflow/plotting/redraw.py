@@ -55,19 +55,25 @@ def redraw(folder: Path, load_case) -> list[Path]:
         raise DumpflowError(f"plot: '{folder}' is not a dumpflow run (no case.toml and timeseries.csv)")
     case = load_case(str(folder / "case.toml"))
     header, rows = _read_rows(folder / "timeseries.csv")
-    particles = None
-    pf = folder / "particles_final.csv"
-    if pf.exists():
-        with pf.open() as f:
-            rr = list(csv.DictReader(f))
-        if rr:
-            particles = {"pos": np.array([[float(r["x_m"]), float(r["y_m"]), float(r["z_m"])] for r in rr]),
-                         "radius": np.array([0.5 * float(r["diameter_m"]) for r in rr]),
-                         "mobile": np.array([r["fixed"] == "0" for r in rr]),
-                         "lost": np.array([r["lost"] == "1" for r in rr]),
-                         "density": np.array([float(r["density_kg_m3"]) for r in rr])}
+    particles = load_final_particles(folder / "particles_final.csv")
     return write_figures(folder / "figures", case, header, rows, load_snapshots(folder / "snapshots.npz"), particles,
                          load_snapshots(folder / "frames.npz"), _deposit_top(folder))
+
+
+def load_final_particles(path: Path) -> dict | None:
+    """The particles at the end (``particles_final.csv``) as the figures take them: positions,
+    radii, mobile, lost, density; None without the file or a particle."""
+    if not path.exists():
+        return None
+    with path.open() as f:
+        rr = list(csv.DictReader(f))
+    if not rr:
+        return None
+    return {"pos": np.array([[float(r["x_m"]), float(r["y_m"]), float(r["z_m"])] for r in rr]),
+            "radius": np.array([0.5 * float(r["diameter_m"]) for r in rr]),
+            "mobile": np.array([r["fixed"] == "0" for r in rr]),
+            "lost": np.array([r["lost"] == "1" for r in rr]),
+            "density": np.array([float(r["density_kg_m3"]) for r in rr])}
 
 
 def _deposit_top(folder: Path):

@@ -203,8 +203,11 @@ class FiguresWriter(Writer):
     name = "figures"
 
     def __init__(self, case, times=()):
+        from ..plotting.case_view import figure_case
         from ..plotting.worker import FigureJobs
-        self.case = case                    # the figures draw the case's geometry and times
+        # the figures draw the case's geometry and times; plain data, so that the figure process
+        # does not import the model to read it (``plotting.case_view``)
+        self.case = figure_case(case)
         self.times = tuple(times)           # the snapshot times
         self.jobs = FigureJobs()
         self._drawn: set = set()            # snapshots drawn by this process (not on resume)
