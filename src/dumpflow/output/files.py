@@ -111,8 +111,8 @@ def write_netcdf(ds, path) -> Path:
 
 def write_npz(path, snapshots: list[dict]) -> None:
     """Snapshots as one .npz (keys ``s{i}_{name}``), written atomically.  Not compressed: the
-    2D hopper's snapshots (floats: the markers, the velocities) shrank only 4.37 -> 4.07 MB
-    deflated, for 193 ms of CPU against 6 ms stored (its frames 0.92 -> 0.60 MB, 44 against 15 ms);
+    2D hopper's snapshots (floats: the markers, the velocities) are 4.39 MB stored, 4.07 MB
+    deflated, for 6 against 193 ms of CPU (its frames 1.00 against 0.60 MB, 15 against 44 ms);
     they are written at the run's end, beside its figures."""
     import io
     arrays = {}

@@ -15,8 +15,6 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-import numpy as np
-
 
 class FigureCase:
     """The case as the figures read it (``figure_case``)."""
@@ -54,5 +52,5 @@ def figure_case(case) -> FigureCase:
         dam_break=None if db is None else SimpleNamespace(column_width=db.column_width),
         _gauges=[SimpleNamespace(name=g.name, x=g.x) for g in case.all_gauges()],
         _sloshing=case.sloshing_mode(),
-        _fluid_box=tuple(np.asarray(v, float) for v in case.fluid_box()) if case.fluid is not None else None,
+        _fluid_box=case.fluid_box() if case.fluid is not None else None,
     )
