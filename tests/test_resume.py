@@ -136,15 +136,19 @@ def test_the_exponential_dashpot_resumes_bitwise(tmp_path):
     assert (a / "particles_final.csv").read_bytes() == (b / "particles_final.csv").read_bytes()
 
 
-@pytest.mark.parametrize("case, stop", [("hopper", 0.12), ("hopper-opening", 0.06), ("barge", 0.12)])
-def test_coupled_hopper_resumes_bitwise_from_the_array_checkpoint(tmp_path, case, stop):
+@pytest.mark.parametrize("case, stop, figures", [("hopper", 0.12, True), ("hopper-opening", 0.06, False),
+                                                ("barge", 0.12, False)])
+def test_coupled_hopper_resumes_bitwise_from_the_array_checkpoint(tmp_path, case, stop, figures):
     """The coupled model rebuilt from case.toml with the checkpoint's state poured in (beads,
     neighbour lists and contact history, the drag's frozen fluid, the fluid's fields, the
     pressure's first guess, markers, the moving door leaves half open and the state their
-    neighbour-list rebuilds refer to) continues exactly as the uninterrupted run."""
+    neighbour-list rebuilds refer to) continues exactly as the uninterrupted run.  The hopper
+    draws its figures and animation as a user's run does (a resume continues them); the other
+    two do not (~2.3 s of the figure process's CPU each, which their comparison does not read)."""
     a, b = tmp_path / "a", tmp_path / "b"
     args = [case, "--no-progress", "--set", "settle.max_time=0.2", "--set", "output.markers=200",
-            "--set", "time.output_interval=0.01"]      # the stop on the schedule (the barge writes every 0.1 s)
+            "--set", "time.output_interval=0.01",      # the stop on the schedule (the barge writes every 0.1 s)
+            "--set", f"output.figures={str(figures).lower()}"]
     assert run_cli(["run", *args, "--out", str(a), "--set", "time.end=0.24"])[0] == 0
     assert run_cli(["run", *args, "--out", str(b), "--set", f"time.end={stop}"])[0] == 0
     code, _, err = run_cli(["resume", str(b), "--set", "time.end=0.24", "--no-progress"])

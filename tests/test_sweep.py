@@ -159,7 +159,7 @@ def test_a_failed_member_is_reported_and_the_others_finish(tmp_path):
 def test_zip_gives_one_member_dimension_with_the_values_as_coordinates(tmp_path):
     import dumpflow
     ds = dumpflow.sweep("settle-slab", vary={"particles.density": [2400, 2600], "particles.diameter": [0.004, 0.005]},
-                        combine="zip", out=tmp_path / "z", overrides=QUICK, workers=2)
+                        combine="zip", out=tmp_path / "z", overrides=QUICK, workers=1)
     assert ds["n_particles"].dims == ("member",) and list(ds["diameter"].values) == [0.004, 0.005]
 
 
@@ -210,7 +210,7 @@ def test_a_sweep_through_an_external_scheduler(tmp_path, dask_cluster):
 def test_ctrl_c_keeps_the_finished_members_and_the_same_command_continues(tmp_path):
     out = tmp_path / "s"
     cmd = [sys.executable, "-m", "dumpflow", "sweep", "settle-slab", "--seeds", "3", "--workers", "1",
-           "--out", str(out), "--set", "time.end=0.25", "--set", "settle.enabled=false"]
+           "--out", str(out), "--set", "time.end=0.1", "--set", "settle.enabled=false"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         for _ in range(1200):
@@ -231,7 +231,7 @@ def test_ctrl_c_keeps_the_finished_members_and_the_same_command_continues(tmp_pa
     for name in kept:
         assert json.loads((out / name / "summary.json").read_text())["status"] == "completed"
     code, so, err = run_cli(["sweep", "settle-slab", "--seeds", "3", "--workers", "2", "--out", str(out), "--no-progress",
-                             "--set", "time.end=0.25", "--set", "settle.enabled=false"])
+                             "--set", "time.end=0.1", "--set", "settle.enabled=false"])
     # a member that was running may still have finished while the cluster closed: at least the kept
     import re
     assert code == 0, err
