@@ -165,6 +165,53 @@ def test_a_script_without_a_main_guard_is_not_run_again_in_the_worker(tmp_path, 
     assert mark.read_text() == "imported\n"
 
 
+KILLED = """\
+import os, signal, sys
+from dumpflow.plotting import worker
+jobs = worker.FigureJobs()
+jobs.submit(os.getpid, start_worker=True)
+open(sys.argv[1], "w").write(str(jobs.wait()[0]))
+os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def _alive(pid: int) -> bool:
+    """pid is a process that has not ended (an ended one that no parent has reaped yet, a zombie,
+    has ended)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return True
+
+
+def test_the_worker_ends_when_the_process_it_draws_for_is_killed(tmp_path):
+    """``kill -9`` of a run (a scheduler's, the OOM killer's) left its figure process asleep for
+    good; it now ends within ~0.2 s (``worker.PARENT_CHECK_S``)."""
+    import subprocess
+    import sys
+    import time
+    script, pid_file = tmp_path / "killed.py", tmp_path / "pid.txt"
+    script.write_text(KILLED)
+    # no pipes: the worker inherits this process's standard streams, and a pipe it held open
+    # would keep subprocess.run waiting
+    r = subprocess.run([sys.executable, str(script), str(pid_file)], stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL, timeout=120, cwd=tmp_path)
+    assert r.returncode == -9
+    pid = int(pid_file.read_text())
+    for _ in range(200):
+        if not _alive(pid):
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(pid, 9)
+        raise AssertionError(f"the figure process {pid} outlived its killed parent by 10 s")
+
+
 def test_the_worker_starts_at_a_run_start_only_beside_an_idle_core(monkeypatch):
     from dumpflow.plotting import worker
     worker.stop()

@@ -39,13 +39,36 @@ def _busy() -> bool:
     return any(not job.done() for job in list(_pending))
 
 
+PARENT_CHECK_S = 0.2
+"""How often the worker looks whether the process it draws for is still there [s]."""
+
+
+def _exit_with_parent(parent: int) -> None:
+    """End the worker once ``parent``, the process it was started by, is gone (its parent is then
+    another: init, or a subreaper).  The executor's queue would never tell it: the worker holds
+    both ends of its pipes, so a parent killed with SIGKILL (a scheduler's kill, the OOM killer,
+    ``kill -9``) left it waiting forever (seen: a dam-break run's figure process, ~70 MB, still
+    asleep minutes after the run was killed) and free to draw the jobs it had already been sent
+    into a folder that a resume may have taken over since.  Its files are written atomically, so
+    leaving mid-figure leaves at most a temporary file, which the next run there removes."""
+    import time
+    while True:
+        time.sleep(PARENT_CHECK_S)
+        if os.getppid() != parent:
+            os._exit(0)
+
+
 def _worker_start() -> None:
-    """In the worker as it starts: SIGINT ignored (the run decides what an interrupt means) and
-    a lower priority than the run's (``output.background.yield_to_the_run``)."""
+    """In the worker as it starts: SIGINT ignored (the run decides what an interrupt means), a
+    lower priority than the run's (``output.background.yield_to_the_run``), and a thread that
+    ends the worker when its parent is gone (``_exit_with_parent``)."""
     import signal
+    import threading
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     from ..output.background import yield_to_the_run
     yield_to_the_run()
+    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), name="dumpflow-parent-watch",
+                     daemon=True).start()
 
 
 def _warm() -> None:
