@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dumpflow._bytecode import compile_package
+
 HERE = Path(__file__).resolve().parent
 PEERS = HERE.parent.parent / "shared" / "peers"
 A = 0.1461
@@ -87,6 +89,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3, help="timed runs of each code (the fastest is kept)")
     ap.add_argument("--no-peer", action="store_true", help="dumpflow only")
     args = ap.parse_args()
+    compile_package()           # dumpflow as a user's install runs it (dumpflow._bytecode)
     work = Path(tempfile.mkdtemp(prefix="bench_dambreak_"))
     run_dumpflow(work / "warm", ["time.end=0.01"])                   # fills the Numba cache
     ours = min((run_dumpflow(work / f"df{i}") for i in range(args.repeat)), key=lambda r: r["wall_s"])

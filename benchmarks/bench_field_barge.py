@@ -26,6 +26,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from dumpflow._bytecode import compile_package
+
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = {
     "2d": ["barge.diameter=0.02", "barge.coarse_graining=7.5"],
@@ -40,6 +42,7 @@ def main():
     ap.add_argument("--only", nargs="*", default=list(RUNS))
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
+    compile_package()           # dumpflow as a user's install runs it (dumpflow._bytecode)
     work = Path(args.out or tempfile.mkdtemp(prefix="bench_barge_"))
     for name in args.only:
         out = work / name

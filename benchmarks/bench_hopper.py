@@ -21,6 +21,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from dumpflow._bytecode import compile_package
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -28,6 +30,7 @@ def main():
     ap.add_argument("--end", type=float, default=1.0)
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args()
+    compile_package()           # dumpflow as a user's install runs it (dumpflow._bytecode)
     work = Path(tempfile.mkdtemp(prefix="bench_hopper_"))
     base = [sys.executable, "-m", "dumpflow", "run", args.case, "--no-progress", "--force"]
     subprocess.run(base + ["--out", str(work / "warm"), "--set", "time.end=0.02", "--set", "settle.max_time=0.05"],

@@ -22,6 +22,8 @@ from pathlib import Path
 
 import tomli_w
 
+from dumpflow._bytecode import compile_package
+
 
 def case(n: int, cells: int, steps: int) -> dict:
     d = 0.005
@@ -49,6 +51,7 @@ def main():
     ap.add_argument("--cells", type=int, default=100)
     ap.add_argument("--steps", type=int, default=3)
     args = ap.parse_args()
+    compile_package()           # dumpflow as a user's install runs it (dumpflow._bytecode)
     work = Path(tempfile.mkdtemp(prefix="bench_million_"))
     path = work / "million.toml"
     path.write_text(tomli_w.dumps(case(args.particles, args.cells, args.steps)))

@@ -21,6 +21,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from dumpflow._bytecode import compile_package
+
 HERE = Path(__file__).resolve().parent
 PEERS = HERE.parent.parent / "shared" / "peers"
 DEPTH = {"settle-slab": 0.0055, "settle-box": 0.13}
@@ -73,6 +75,7 @@ def main():
     ap.add_argument("--end", type=float, default=1.0, help="simulated time [s] (the peers ran 1.0)")
     ap.add_argument("--no-peer", action="store_true")
     args = ap.parse_args()
+    compile_package()           # dumpflow as a user's install runs it (dumpflow._bytecode)
     work = Path(tempfile.mkdtemp(prefix="dumpflow-bench-"))
     print(f"# DEM settling benchmark, {os.cpu_count()} cores, dt = 1e-5 s, {args.end} s simulated")
     print(f"{'case':<12}{'code':<22}{'particle-steps/s':>17}{'ratio':>7}{'peak MB':>9}{'h99 [m]':>9}"

@@ -41,6 +41,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from dumpflow._bytecode import compile_package
+
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 OTHER_DASHPOTS = ("exponential", "exponential-tangential")   # the hopper rows again with each
@@ -107,6 +109,9 @@ def main():
     work = Path(tempfile.mkdtemp(prefix="dumpflow-bench-all-"))
     print(f"# {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores; uptime: "
           f"{subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
+    compile_package()
+    print("(dumpflow's bytecode written first, as `pip install .` leaves it: where PYTHONDONTWRITEBYTECODE is set, "
+          "every command compiled the package's sources again, ~0.4 s; dumpflow._bytecode)")
     print("(each row as it is measured; the whole table at the end)", flush=True)
     rows = []
     # warm the Numba cache (the first run after an install compiles, about a minute), for both

@@ -14,6 +14,14 @@ RHO = 2500.0                                 # glass [kg/m^3]
 MASS = RHO * 4.0 / 3.0 * math.pi * R ** 3    # bead mass [kg]
 
 
+def pytest_configure(config):
+    """dumpflow's bytecode written before any test runs (``dumpflow._bytecode``): the suite starts
+    ~45 processes (runs, sweeps' workers, the figure process), and where PYTHONDONTWRITEBYTECODE is
+    set each compiled the package's sources again, ~0.3-0.6 s of CPU apiece on this machine."""
+    from dumpflow._bytecode import compile_package
+    compile_package()
+
+
 def data_file(name: str) -> Path:
     """Reference data: the project's copy (tests/data) or ../shared/validation-data."""
     for base in (LOCAL_DATA, *sorted(VALIDATION.glob("*")), VALIDATION_DATA):

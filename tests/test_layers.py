@@ -8,7 +8,7 @@ ROOT = Path(__file__).resolve().parents[1] / "src" / "dumpflow"
 
 # low -> high: each layer may use the ones above it in this list
 LAYERS = [
-    ["_numba", "_version", "errors", "progress", "runlog"],
+    ["_bytecode", "_numba", "_version", "errors", "progress", "runlog"],
     ["grid", "output"],
     ["particles", "fluid"],
     ["coupling"],
