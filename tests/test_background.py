@@ -191,7 +191,7 @@ def _alive(pid: int) -> bool:
 
 def test_the_worker_ends_when_the_process_it_draws_for_is_killed(tmp_path):
     """``kill -9`` of a run (a scheduler's, the OOM killer's) left its figure process asleep for
-    good; it now ends within ~0.2 s (``worker.PARENT_CHECK_S``)."""
+    good; it now ends at once (``worker._exit_with_parent``)."""
     import subprocess
     import sys
     import time

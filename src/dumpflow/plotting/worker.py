@@ -39,23 +39,20 @@ def _busy() -> bool:
     return any(not job.done() for job in list(_pending))
 
 
-PARENT_CHECK_S = 0.2
-"""How often the worker looks whether the process it draws for is still there [s]."""
-
-
-def _exit_with_parent(parent: int) -> None:
-    """End the worker once ``parent``, the process it was started by, is gone (its parent is then
-    another: init, or a subreaper).  The executor's queue would never tell it: the worker holds
-    both ends of its pipes, so a parent killed with SIGKILL (a scheduler's kill, the OOM killer,
-    ``kill -9``) left it waiting forever (seen: a dam-break run's figure process, ~70 MB, still
-    asleep minutes after the run was killed) and free to draw the jobs it had already been sent
-    into a folder that a resume may have taken over since.  Its files are written atomically, so
-    leaving mid-figure leaves at most a temporary file, which the next run there removes."""
-    import time
-    while True:
-        time.sleep(PARENT_CHECK_S)
-        if os.getppid() != parent:
-            os._exit(0)
+def _exit_with_parent() -> None:
+    """End the worker as soon as the process that started it is gone.  The executor's queue
+    would never tell it: the worker holds both ends of its pipes, so a parent killed with
+    SIGKILL (a scheduler's kill, the OOM killer, ``kill -9``) left it waiting forever (seen: a
+    dam-break run's figure process, ~70 MB, still asleep minutes after the run was killed) and
+    free to draw the jobs it had already been sent into a folder that a resume may have taken
+    over since.  ``spawn`` gives the worker a sentinel of its parent, a pipe whose other end only
+    the parent holds, so this thread waits on it without polling and wakes when the parent's
+    end closes.  Its files are written atomically, so leaving mid-figure leaves at most a
+    temporary file, which the next run there removes."""
+    parent = mp.parent_process()
+    if parent is not None:
+        parent.join()
+        os._exit(0)
 
 
 def _worker_start() -> None:
@@ -67,8 +64,7 @@ def _worker_start() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     from ..output.background import yield_to_the_run
     yield_to_the_run()
-    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), name="dumpflow-parent-watch",
-                     daemon=True).start()
+    threading.Thread(target=_exit_with_parent, name="dumpflow-parent-watch", daemon=True).start()
 
 
 def _warm() -> None:
