@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -64,6 +65,41 @@ def test_a_second_writer_is_refused_and_a_dead_ones_lock_is_taken_over(tmp_path)
     dead.wait()
     (out / ".dumpflow.lock").write_text(f"{dead.pid}\n")              # killed with -9 long ago
     code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK])
+    assert code == 0, err
+    assert not (out / ".dumpflow.lock").exists()
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/stat"), reason="the writer's identity is read from /proc")
+def test_a_killed_writer_not_yet_reaped_and_a_reused_pid_do_not_hold_the_folder(tmp_path):
+    """kill(pid, 0) finds a killed process whose parent has not reaped it (a zombie), and any
+    process given a dead writer's PID later: neither may keep the folder refused."""
+    out = tmp_path / "R"
+    out.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", "import sys, time\n"
+                               "from dumpflow.output.run_folder import RunFolder\n"
+                               f"with RunFolder({str(out)!r}):\n"
+                               "    print('locked', flush=True); time.sleep(600)"],
+                              stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        identity = (out / ".dumpflow.lock").read_text().split()
+        assert identity[0] == str(holder.pid) and len(identity) == 3     # PID, boot, start time
+        code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK])
+        assert code == 2 and f"PID {holder.pid}" in err                    # alive: refused
+        holder.kill()
+        deadline = time.time() + 10                                         # killed, not reaped
+        while Path(f"/proc/{holder.pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z":
+            assert time.time() < deadline
+            time.sleep(0.01)
+        code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK, "--force"])
+        assert code == 0, err
+    finally:
+        holder.kill()
+        holder.wait()
+    # a lock naming a live process (this one's parent) that is not the writer: its start time differs
+    boot = Path("/proc/sys/kernel/random/boot_id").read_text().strip()
+    (out / ".dumpflow.lock").write_text(f"{os.getppid()} {boot} 1\n")
+    code, _, err = run_cli(["run", "settle-slab", "--out", str(out), *QUICK, "--force"])
     assert code == 0, err
     assert not (out / ".dumpflow.lock").exists()
 
