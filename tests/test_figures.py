@@ -1,5 +1,7 @@
 """The figures a user reads: what each one must show (axes, scales, legends, artists), drawn from
 the snapshot of a short hopper run."""
+import io
+
 import numpy as np
 import pytest
 
@@ -134,11 +136,14 @@ def test_the_dam_break_front_is_drawn_beside_martin_and_moyce(tmp_path):
 
 def test_a_snapshot_drawn_again_takes_the_margins_of_its_tight_layout(run, tmp_path):
     """The later snapshots of a run take the margins the first one's tight layout gave (the
-    layout is ~40 % of a snapshot figure): the same picture to the pixel; other axes limits
-    (a bead still high in the hopper) are laid out afresh."""
+    layout is ~40 % of a snapshot figure) and the pixels of its frame, ticks and colour bars:
+    the same picture to the pixel, the same file as drawn whole; other axes limits (a bead
+    still high in the hopper) are laid out afresh."""
+    from matplotlib import pyplot as plt
     from PIL import Image
     _, case, snap = run
     fg._LAYOUTS.clear()
+    fg._BACKGROUNDS.clear()
     fg.snapshot_figures(tmp_path / "a", case, snap)
     assert len(fg._LAYOUTS) == 3                          # snapshot, vectors, contact forces
     fg.snapshot_figures(tmp_path / "b", case, snap)
@@ -147,9 +152,29 @@ def test_a_snapshot_drawn_again_takes_the_margins_of_its_tight_layout(run, tmp_p
         a = np.asarray(Image.open(tmp_path / "a" / f"{name}_0.04.png"))
         b = np.asarray(Image.open(tmp_path / "b" / f"{name}_0.04.png"))
         assert a.shape == b.shape and (a == b).all(), name
+    # a later snapshot's data (beads moved, the water lower, its arrows): drawn over the frame the
+    # first figure of its kind left (``_blitted_png``), each file is the one savefig writes whole,
+    # as the first figure of each kind is with its tight layout
+    assert len(fg._BACKGROUNDS) == 3
+    later = dict(snap, particles=snap["particles"] + [0.003, -0.002],
+                 water_fraction=snap["water_fraction"] * 0.9, velocity=snap["velocity"][..., ::-1].copy())
+    fg.snapshot_figures(tmp_path / "c", case, later)
+    assert len(fg._LAYOUTS) == len(fg._BACKGROUNDS) == 3        # the same frames: each drawn over its kind's
+    for name, make in (("snapshot", fg.snapshot_figure), ("vectors", fg.vectors_figure),
+                       ("contact_forces", fg.contact_figure)):
+        for folder, shown, engine in (("a", snap, "tight"), ("c", later, "none")):
+            fig = make(case, shown)
+            fig.set_layout_engine(engine)
+            if engine == "none":
+                fig.subplots_adjust(**fg._LAYOUTS[fg._layout_key(fig, (name, case.name))])
+            whole = io.BytesIO()
+            fig.savefig(whole, format="png", dpi=fg.DPI, pil_kwargs={"compress_level": fg.PNG_COMPRESSION})
+            plt.close(fig)
+            assert (tmp_path / folder / f"{name}_0.04.png").read_bytes() == whole.getvalue(), (name, folder)
+        assert (tmp_path / "c" / f"{name}_0.04.png").read_bytes() != (tmp_path / "a" / f"{name}_0.04.png").read_bytes()
     high = dict(snap, particles=snap["particles"].copy())
     high["particles"][0, 1] = 0.45
-    fg.snapshot_figures(tmp_path / "c", case, high)
+    fg.snapshot_figures(tmp_path / "e", case, high)
     assert len(fg._LAYOUTS) > 3
 
 

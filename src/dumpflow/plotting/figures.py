@@ -31,28 +31,83 @@ larger (1.1 -> 1.3 MB): the figures are drawn beside the run and at its end, whi
 _LAYOUTS: dict = {}
 """The margins a tight layout gave each kind of figure (``_save``'s ``layout``), in this process."""
 
+_BACKGROUNDS: dict = {}
+"""The pixels of each kind of figure without its data (``_data_artists``: the axes' frame, ticks,
+labels and colour bars), drawn with the first figure of the kind in this process."""
+
+DPI = 110
+
+
+def _data_artists(fig) -> list:
+    """What a figure of a kind draws anew: every child of its first axes but the axes' ticks and
+    labels and its background patch (the water, beads, markers, arrows and walls, the title, the
+    legend, and the spines, which the water's mesh would half cover)."""
+    ax = fig.axes[0]
+    return [a for a in ax.get_children() if a not in (ax.xaxis, ax.yaxis, ax.patch)]
+
+
+def _blitted_png(fig, background=None):
+    """(the PNG of ``fig``, its background): the figure's data drawn over the pixels of the rest
+    of it, drawn here when ``background`` is None.  Matplotlib's blitting: an animated artist is
+    left out of the canvas's own drawing (hidden, a quiver key would still draw) and drawn
+    alone, in the order of the axes' drawing (by zorder), once the equal aspect has placed the
+    axes.  The same file as ``savefig`` draws (tests/test_figures.py)."""
+    from matplotlib.image import imsave
+    data = _data_artists(fig)
+    for a in data:
+        a.set_animated(True)
+    fig.set_dpi(DPI)
+    if background is None:
+        fig.canvas.draw()                   # the layout engine, if any, runs here
+        background = fig.canvas.copy_from_bbox(fig.bbox)
+    else:
+        fig.canvas.restore_region(background)
+    renderer = fig.canvas.get_renderer()
+    fig.axes[0].apply_aspect()
+    for a in sorted(data, key=lambda a: a.get_zorder()):
+        a.draw(renderer)
+    buf = io.BytesIO()
+    imsave(buf, fig.canvas.buffer_rgba(), format="png", origin="upper", dpi=DPI,
+           pil_kwargs={"compress_level": PNG_COMPRESSION})
+    return buf.getvalue(), background
+
+
+def _layout_key(fig, layout) -> tuple:
+    """``layout`` with what the ticks, the labels and the frame are drawn from: every axes'
+    limits and labels (a colour bar's are its range and name) and the figure's size."""
+    return (layout, tuple(tuple(ax.get_xlim()) + tuple(ax.get_ylim()) + (ax.get_xlabel(), ax.get_ylabel())
+                          for ax in fig.axes), tuple(fig.get_size_inches()))
+
 
 def _save(fig, path: Path, layout=None) -> None:
     """``fig`` as a PNG, atomically.  A tight layout fits the labels in one drawing
-    (bbox_inches="tight" drew every figure twice: hopper snapshot 140 -> 110 ms).  A figure
-    of a ``layout`` drawn before in this process (the snapshots of one run: the same axes,
-    ticks and labels, only the time in the title differs) takes the margins the layout gave
-    it: the layout is text measured tick by tick, ~40 % of a snapshot figure (the hopper's
-    six snapshots, 14 figures, drawn beside its run)."""
-    if layout is not None:        # and the axes' limits: the ticks, and the box an equal aspect leaves
-        layout = (layout, tuple(tuple(ax.get_xlim()) + tuple(ax.get_ylim()) for ax in fig.axes))
-    margins = _LAYOUTS.get(layout) if layout is not None else None
-    if margins is not None:
+    (bbox_inches="tight" drew every figure twice: hopper snapshot 140 -> 110 ms).  Figures of
+    one ``layout`` (the snapshots of one run: the same axes, ticks and labels, only the data and
+    the time in the title differ) are laid out once in this process, and the later ones take
+    the margins the layout gave the first (the layout is text measured tick by tick, ~40 % of a
+    snapshot figure); they also take the pixels of the frame, ticks, labels and colour bars
+    drawn with the first and draw their data alone over them (``_blitted_png``: the hopper's
+    later snapshot figures ~95-100 -> ~55-60 ms each)."""
+    if layout is None:
+        if fig.get_layout_engine() is None:
+            fig.set_layout_engine("tight")
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
+        write_atomic(path, buf.getvalue())
+        return
+    layout = _layout_key(fig, layout)
+    margins = _LAYOUTS.get(layout)
+    if margins is None:
+        fig.set_layout_engine("tight")
+        _BACKGROUNDS.pop(layout, None)
+    else:
         fig.set_layout_engine("none")
         fig.subplots_adjust(**margins)
-    elif fig.get_layout_engine() is None:
-        fig.set_layout_engine("tight")
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, pil_kwargs={"compress_level": PNG_COMPRESSION})
-    if layout is not None and margins is None:
+    png, _BACKGROUNDS[layout] = _blitted_png(fig, _BACKGROUNDS.get(layout))
+    if margins is None:
         sp = fig.subplotpars
         _LAYOUTS[layout] = {k: getattr(sp, k) for k in ("left", "right", "bottom", "top", "wspace", "hspace")}
-    write_atomic(path, buf.getvalue())
+    write_atomic(path, png)
 
 
 FORCE_MAX_WEIGHTS = 20.0                             # the contact-force scale: 0 .. 20 bead weights
