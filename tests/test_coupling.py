@@ -208,7 +208,8 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     assert s["case"] == "hopper" and s["n_particles"] == 660 and s["fluid_steps"] > 0 and s["dem_steps"] > 0
     assert s["n_particles_lost"] == 0 and set(s["gauges"]) == {"C", "L15", "R15", "L30", "A"}
     # at 0.04 s every bead is still above the still water: no deposit yet (not the hopper's width)
-    assert s["deposit"] == {"n_particles": 0}
+    # (its bound kept, the still water of the case's level, for ``dumpflow plot`` to draw it again)
+    assert s["deposit"] == {"n_particles": 0, "max_y_m": pytest.approx(0.17, abs=1e-12)}
     for f in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "gauges.png", "deposit.png",
               "animation.mp4"):
         assert (tmp_path / "figures" / f).stat().st_size > 1000, f
@@ -234,10 +235,16 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     assert 'Name="fixed" NumberOfComponents="1" type="Int32"' in head
     # dumpflow plot redraws the same figures from the outputs alone
     import shutil
+    drawn = {f.name: f.read_bytes() for f in (tmp_path / "figures").glob("*.png")}
     shutil.rmtree(tmp_path / "figures")
     code, out, err = run_cli(["plot", str(tmp_path)])
     assert code == 0, err
-    assert (tmp_path / "figures" / "snapshot_0.02.png").exists() and (tmp_path / "figures" / "deposit.png").exists()
+    # the snapshot's figures from snapshots.npz and the deposit's "no deposit yet" with its bound are
+    # the run's to the byte (a redraw had said "below y = -inf m"); the gauges come from the table's
+    # 9 digits, not the run's doubles
+    for name in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "deposit.png"):
+        assert (tmp_path / "figures" / name).read_bytes() == drawn[name], name
+    assert (tmp_path / "figures" / "gauges.png").exists()
 
 
 def test_hopper_bad_input_is_one_clear_message():

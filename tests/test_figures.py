@@ -89,9 +89,19 @@ def test_gauges_say_where_they_are_and_the_deposit_marks_width_and_height(run):
     legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert any("threshold" in t for t in legend) and any("measured width 0.32 m" in t for t in legend)
     # drawn as the summary counts: at 0.04 s no bead is below the still water, so no deposit yet
+    # (the summary names its bound, the still water; one written before it did says "no deposit"
+    # without a bound)
+    import json
     from dumpflow.plotting.redraw import _deposit_top
-    assert _deposit_top(out) == float("-inf")
-    assert "no deposit yet" in fg.deposit_figure(case, particles, 0.17).axes[0].get_title()
+    assert _deposit_top(out) == pytest.approx(0.17, abs=1e-12)
+    assert "no bead below y = 0.17 m" in fg.deposit_figure(case, particles, _deposit_top(out)).axes[0].get_title()
+    old = out.parent / "older"
+    old.mkdir()
+    summary = json.loads((out / "summary.json").read_text())
+    (old / "summary.json").write_text(json.dumps(dict(summary, deposit={"n_particles": 0})))
+    assert _deposit_top(old) == float("-inf")
+    title = fg.deposit_figure(case, particles, _deposit_top(old)).axes[0].get_title()
+    assert "no deposit yet" in title and "inf" not in title
 
 
 def test_sloshing_reports_its_period_against_linear_theory_and_draws_it(tmp_path):

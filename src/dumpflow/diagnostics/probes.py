@@ -89,8 +89,8 @@ class DepositProbe(Probe):
         if not len(pos):
             return {}
         dep = pos[:, 1] <= self.top
-        if not dep.any():                    # nothing has reached the bed yet
-            return {"deposit": {"n_particles": 0}}
+        if not dep.any():                    # nothing has reached the bed yet; the bound, for a redraw
+            return {"deposit": {"n_particles": 0, "max_y_m": self.top}}
         return {"deposit": {**deposit_metrics(pos[dep, 0], pos[dep, 1], r[dep], self.floor_y, self.bin_width,
                                               self.min_thickness, self.x_range), "max_y_m": self.top}}
 

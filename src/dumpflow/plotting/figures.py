@@ -366,8 +366,9 @@ def deposit_figure(case, particles, top=None):
         live &= particles["pos"][:, 1] <= top
         if not live.any():
             fig, ax = plt.subplots(figsize=(7, 3.2))
+            below = f"below y = {top:.3g} m " if math.isfinite(top) else ""     # a summary that did not name it
             ax.set(xlabel="x [m]", ylabel="bed thickness [m]", xlim=(lo[0], hi[0]),
-                   title=f"{case.name}: no deposit yet (no bead below y = {top:.3g} m at the end)")
+                   title=f"{case.name}: no deposit yet (no bead {below}at the end)")
             return fig
     d = 2.0 * float(particles["radius"][live].max())
     bin_w, thick = case.deposit.bin_width or d, case.deposit.min_thickness or d

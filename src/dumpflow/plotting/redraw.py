@@ -78,12 +78,13 @@ def load_final_particles(path: Path) -> dict | None:
 
 def _deposit_top(folder: Path):
     """The deposit's bound the run used (summary.json): the particles above it are not deposit;
-    -inf when none was; None when the summary does not say (a run of an older version)."""
+    -inf where no bead had reached it and the summary does not name it (a run before 2026-12-21:
+    the figure then says no deposit without its bound); None when the summary does not say."""
     import json
     try:
         dep = json.loads((folder / "summary.json").read_text()).get("deposit") or {}
     except (OSError, ValueError):
         return None
-    if dep.get("n_particles") == 0:
-        return float("-inf")
-    return dep.get("max_y_m")
+    if "max_y_m" in dep:
+        return dep["max_y_m"]
+    return float("-inf") if dep.get("n_particles") == 0 else None
