@@ -188,6 +188,22 @@ def test_a_snapshot_drawn_again_takes_the_margins_of_its_tight_layout(run, tmp_p
     assert len(fg._LAYOUTS) > 3
 
 
+def test_the_frames_kept_are_bounded_and_one_dropped_is_drawn_again(run, tmp_path, monkeypatch):
+    """A run whose frame moves keeps at most ``KEPT_BACKGROUNDS`` frames (~1.7 MB each); a kind
+    whose frame was dropped draws it again, the same file."""
+    _, case, snap = run
+    fg._LAYOUTS.clear()
+    fg._BACKGROUNDS.clear()
+    monkeypatch.setattr(fg, "KEPT_BACKGROUNDS", 2)
+    fg.snapshot_figures(tmp_path / "a", case, snap)
+    assert len(fg._BACKGROUNDS) == 2 and len(fg._LAYOUTS) == 3      # snapshot's frame dropped
+    fg.snapshot_figures(tmp_path / "b", case, snap)
+    assert len(fg._BACKGROUNDS) == 2
+    for name in ("snapshot", "vectors", "contact_forces"):
+        f = f"{name}_0.04.png"
+        assert (tmp_path / "a" / f).read_bytes() == (tmp_path / "b" / f).read_bytes(), name
+
+
 def test_the_figures_read_the_cases_plain_view_as_the_case_and_the_worker_loads_no_model(run, tmp_path):
     """``case_view.figure_case``: the snapshot's three figures and the run's (gauges, deposit)
     drawn from the plain view are the Case's to the pixel; the view, pickled into the figure

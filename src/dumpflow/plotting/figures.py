@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import io
 import math
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -31,9 +32,13 @@ larger (1.1 -> 1.3 MB): the figures are drawn beside the run and at its end, whi
 _LAYOUTS: dict = {}
 """The margins a tight layout gave each kind of figure (``_save``'s ``layout``), in this process."""
 
-_BACKGROUNDS: dict = {}
+_BACKGROUNDS: OrderedDict = OrderedDict()
 """The pixels of each kind of figure without its data (``_data_artists``: the axes' frame, ticks,
-labels and colour bars), drawn with the first figure of the kind in this process."""
+labels and colour bars), drawn with the first figure of the kind in this process; the
+``KEPT_BACKGROUNDS`` used last (~1.7 MB each: a run whose frame moves at every snapshot would
+otherwise keep one per snapshot and kind)."""
+
+KEPT_BACKGROUNDS = 12
 
 DPI = 110
 
@@ -87,7 +92,7 @@ def _save(fig, path: Path, layout=None) -> None:
     the margins the layout gave the first (the layout is text measured tick by tick, ~40 % of a
     snapshot figure); they also take the pixels of the frame, ticks, labels and colour bars
     drawn with the first and draw their data alone over them (``_blitted_png``: the hopper's
-    later snapshot figures ~95-100 -> ~55-60 ms each)."""
+    later snapshot figures ~95-110 -> ~55-70 ms each)."""
     if layout is None:
         if fig.get_layout_engine() is None:
             fig.set_layout_engine("tight")
@@ -104,6 +109,9 @@ def _save(fig, path: Path, layout=None) -> None:
         fig.set_layout_engine("none")
         fig.subplots_adjust(**margins)
     png, _BACKGROUNDS[layout] = _blitted_png(fig, _BACKGROUNDS.get(layout))
+    _BACKGROUNDS.move_to_end(layout)
+    while len(_BACKGROUNDS) > KEPT_BACKGROUNDS:
+        _BACKGROUNDS.popitem(last=False)
     if margins is None:
         sp = fig.subplotpars
         _LAYOUTS[layout] = {k: getattr(sp, k) for k in ("left", "right", "bottom", "top", "wspace", "hspace")}
