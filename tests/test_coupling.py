@@ -239,12 +239,11 @@ def test_hopper_smoke_with_markers_snapshots_and_figures(tmp_path):
     shutil.rmtree(tmp_path / "figures")
     code, out, err = run_cli(["plot", str(tmp_path)])
     assert code == 0, err
-    # the snapshot's figures from snapshots.npz and the deposit's "no deposit yet" with its bound are
-    # the run's to the byte (a redraw had said "below y = -inf m"); the gauges come from the table's
-    # 9 digits, not the run's doubles
-    for name in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "deposit.png"):
+    # the snapshot's figures from snapshots.npz, the gauges from history.h5's doubles (the table's 9
+    # digits had moved them by a pixel) and the deposit's "no deposit yet" with its bound (a redraw
+    # had said "below y = -inf m") are the run's to the byte
+    for name in ("snapshot_0.02.png", "vectors_0.02.png", "contact_forces_0.02.png", "deposit.png", "gauges.png"):
         assert (tmp_path / "figures" / name).read_bytes() == drawn[name], name
-    assert (tmp_path / "figures" / "gauges.png").exists()
 
 
 def test_hopper_bad_input_is_one_clear_message():

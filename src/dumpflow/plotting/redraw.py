@@ -45,6 +45,23 @@ def _read_rows(path: Path):
     return header, rows
 
 
+def _full_precision(history: Path, header, rows):
+    """(header, rows) of the table with its values as the run held them, from ``history.h5`` (the
+    same columns as doubles) where that file is the table's to its 9 digits, else as read: the
+    gauges drawn from the 9 digits moved by a pixel's antialiasing from the run's own figure."""
+    if not history.exists() or not rows:
+        return header, rows
+    try:
+        import h5py
+        with h5py.File(history, "r") as f:
+            data = np.column_stack([f["time" if c == "t_s" else c][:] for c in header])
+    except Exception:                           # damaged, older, another layout: the table as read
+        return header, rows
+    if data.shape != (len(rows), len(header)) or not np.allclose(data, rows, rtol=1e-8, atol=0, equal_nan=True):
+        return header, rows                     # not this table (a run whose history was not rewritten)
+    return header, data.tolist()
+
+
 def redraw(folder: Path, load_case) -> list[Path]:
     """Every figure of the run in ``folder`` again; ``load_case(path)`` reads its case.toml."""
     from .figures import write_figures
@@ -54,7 +71,7 @@ def redraw(folder: Path, load_case) -> list[Path]:
     if not (folder / "case.toml").exists() or not (folder / "timeseries.csv").exists():
         raise DumpflowError(f"plot: '{folder}' is not a dumpflow run (no case.toml and timeseries.csv)")
     case = load_case(str(folder / "case.toml"))
-    header, rows = _read_rows(folder / "timeseries.csv")
+    header, rows = _full_precision(folder / "history.h5", *_read_rows(folder / "timeseries.csv"))
     particles = load_final_particles(folder / "particles_final.csv")
     return write_figures(folder / "figures", case, header, rows, load_snapshots(folder / "snapshots.npz"), particles,
                          load_snapshots(folder / "frames.npz"), _deposit_top(folder))
