@@ -89,8 +89,8 @@ for label, obj in kernels.items():
             m = fn.name.find("__numba_parfor_gufunc_")
             if m >= 0:
                 tag = fn.name[m:m + 36]
-                k = owner.get(tag, "?")
-                name = f"{k} parfor {loops.get(k, [tag]).index(tag) + 1 if tag in loops.get(k, []) else '?'}"
+                k = owner.get(tag)
+                name = f"{k} parfor {loops[k].index(tag) + 1}" if k else tag
             else:
                 name = demangle(fn.name)
             rows.add((address, name))

@@ -67,6 +67,15 @@ def write_history(path, header, rows, summary: dict, case_toml: str, long_names=
     return path
 
 
+def read_history_table(path, header) -> np.ndarray:
+    """The columns ``header`` of timeseries.csv (its ``t_s`` is the coordinate ``time``) as
+    ``write_history`` wrote them, doubles, one row per output time.  Raises OSError or KeyError
+    for a file that is not such a history."""
+    import h5netcdf
+    with h5netcdf.File(path, "r") as f:
+        return np.column_stack([f.variables["time" if c == "t_s" else c][:] for c in header])
+
+
 RESULT_KEYS = ["sim_time_s", "wall_time_s", "dem_steps", "particle_steps_per_s", "n_particles_lost",
                "kinetic_energy_J", "bed_height_m", "solid_fraction", "deposit", "fluid_steps", "cell_steps_per_s",
                "water_volume_rel_error", "fluid_max_speed_m_s", "gauges", "points", "sloshing", "cloud", "mound",

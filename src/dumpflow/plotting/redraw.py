@@ -51,10 +51,9 @@ def _full_precision(history: Path, header, rows):
     gauges drawn from the 9 digits moved by a pixel's antialiasing from the run's own figure."""
     if not history.exists() or not rows:
         return header, rows
+    from ..output.history import read_history_table
     try:
-        import h5py
-        with h5py.File(history, "r") as f:
-            data = np.column_stack([f["time" if c == "t_s" else c][:] for c in header])
+        data = read_history_table(history, header)
     except Exception:                           # damaged, older, another layout: the table as read
         return header, rows
     if data.shape != (len(rows), len(header)) or not np.allclose(data, rows, rtol=1e-8, atol=0, equal_nan=True):
