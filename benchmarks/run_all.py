@@ -33,6 +33,7 @@ is printed as Markdown, for README.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import subprocess
@@ -273,17 +274,17 @@ def dam_break_rows(rows, work, args):
 
 
 def suite_rows(rows):
+    """The default suite's wall time, quiet and beside one busy process; a suite that fails is
+    timed all the same but said so, and counts as missed (its time is not the passing suite's)."""
     repo = HERE.parent
     for label, ctx in (("quiet", None), ("beside one busy process", Busy)):
         t0 = time.perf_counter()
-        if ctx is None:
-            subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
-        else:
-            with ctx():
-                subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True)
+        with ctx() if ctx is not None else contextlib.nullcontext():
+            r = subprocess.run([sys.executable, "-m", "pytest", "-q"], cwd=repo, capture_output=True, text=True)
         t = time.perf_counter() - t0
-        row(rows, "test suite", label, f"{t / 60:.1f} min", "", "", "<= 3 min", t <= 180)
-
+        tail = (r.stdout.strip().splitlines() or ["no output"])[-1]
+        what = f"{t / 60:.1f} min" if r.returncode == 0 else f"{t / 60:.1f} min, FAILED ({tail})"
+        row(rows, "test suite", label, what, "", "", "<= 3 min", r.returncode == 0 and t <= 180)
 
 if __name__ == "__main__":
     main()
