@@ -286,5 +286,6 @@ def suite_rows(rows):
         what = f"{t / 60:.1f} min" if r.returncode == 0 else f"{t / 60:.1f} min, FAILED ({tail})"
         row(rows, "test suite", label, what, "", "", "<= 3 min", r.returncode == 0 and t <= 180)
 
+
 if __name__ == "__main__":
     main()
