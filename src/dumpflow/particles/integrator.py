@@ -19,11 +19,12 @@ how a planar (2D) case keeps its spheres in the x-y plane: translation
 
 The loop skips what changes no value: the drag's division and its arrays where
 c = 0 (no fluid, or a bead in the air), and a masked rotation.  Measured on settled beds, one
-thread, the same bits after the same steps: the kernel 110 -> 80 us a step for 6,100 beads
-(its arrays outgrow the L2 cache, so what it does not read counts) and 12.5 -> 10 us for 660;
-the contacts and the integration together 3-5 % faster on settle-box and settle-slab.
-Merging the integration into the force kernel's sums (one loop less, the force in registers)
-gained nothing on settle-slab and lost 2-5 % on settle-box: not kept.
+thread, the same values after the same steps (a zero velocity's sign aside): the kernel
+110 -> 80 us a step for 6,100 beads (its arrays outgrow the L2 cache, so what it does not read
+counts) and 12.5 -> 10 us for 660; the contacts and the integration together 3-5 % faster on
+settle-box and settle-slab.  Merging the integration into the force kernel's sums (one loop
+less, the force in registers) ran at 0.99-1.01 of the speed on settle-slab and 0.95-1.06,
+mostly slower, on settle-box: not kept.
 """
 from __future__ import annotations
 
