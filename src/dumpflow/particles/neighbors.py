@@ -255,7 +255,9 @@ def _carry_pairs(i, index, offsets, history, pair, old):
     force kernel writes every entry's buffer before it reads one, so carrying it changes no
     step; it keeps the last step's contact network (``diagnostics.contacts``) whole across a
     rebuild: a build left it empty, and so two of the 2D hopper's six snapshot figures showed
-    no contact at all."""
+    no contact at all.  Every entry of the row is written, a new pair's zeros too, so the build
+    allocates both arrays without zeroing them first (a pass over ~230 kB for the 2D hopper's
+    3,161 entries)."""
     a, b = old.offsets[i], old.offsets[i + 1]
     ordered = True
     for t in range(a + 1, b):
@@ -275,6 +277,12 @@ def _carry_pairs(i, index, offsets, history, pair, old):
             history[s, 2] = old.history[t, 2]
             for c in range(pair.shape[1]):
                 pair[s, c] = old.pair[t, c]
+        else:                                    # a new pair: no spring yet, no force
+            history[s, 0] = 0.0
+            history[s, 1] = 0.0
+            history[s, 2] = 0.0
+            for c in range(pair.shape[1]):
+                pair[s, c] = 0.0
 
 
 @njit_parallel
@@ -352,8 +360,8 @@ def _build(p, old, lo, inv_h, nc, skin, walls):
                     mirror[w] = -1
                 ib -= 1
             w -= 1
-    history = np.zeros((offsets[n], 3))
-    pair = np.zeros((offsets[n], old.pair.shape[1]))
+    history = np.empty((offsets[n], 3))          # each entry written by _carry_pairs
+    pair = np.empty((offsets[n], old.pair.shape[1]))
     for i in prange(n):
         if offsets[i + 1] > offsets[i]:
             _carry_pairs(i, index, offsets, history, pair, old)
