@@ -349,8 +349,9 @@ class DumpProbe(Probe):
         n = max(len(pos), 1)
         air, dep, sus = classify(pos, vel, touching, self.held_y)
         depth, radius, speed = cloud_numbers(pos, vel, sus, self.surface_y, self.dimension)
+        # Python numbers, as every probe gives: a row of them is its own checkpoint tree (``output.checkpoint``)
         return [depth, radius, speed, bottom_surge_radius(model.fluid, self.x0),
-                air.sum() / n, dep.sum() / n, sus.sum() / n]
+                float(air.sum() / n), float(dep.sum() / n), float(sus.sum() / n)]
 
     def mound_now(self, model):
         """(the mound's numbers, its thickness profile or map) of the deposited particles, or None."""

@@ -76,6 +76,11 @@ def state_tree(obj, arrays: dict, path: str = "s", _open=None):
     return _tree(obj, arrays, path, _open)
 
 
+_PLAIN = (float, int, bool, str, type(None))
+"""The exact types whose value is their own tree (``_tree``; a subclass, such as a NumPy scalar,
+goes through it)."""
+
+
 def _tree(obj, arrays, path, _open):
     sub = lambda v, p: state_tree(v, arrays, p, _open)  # noqa: E731
     if isinstance(obj, np.ndarray):
@@ -92,7 +97,13 @@ def _tree(obj, arrays, path, _open):
     if _is_namedtuple(obj):
         return {"$n": [sub(v, f"{path}.{f}") for f, v in zip(obj._fields, obj)]}
     if isinstance(obj, (list, tuple)):
-        return {"$l" if isinstance(obj, list) else "$t": [sub(v, f"{path}[{i}]") for i, v in enumerate(obj)]}
+        key = "$l" if isinstance(obj, list) else "$t"
+        if all(type(v) in _PLAIN for v in obj):
+            # numbers and strings are their own tree: the same tree, without a call for each (the
+            # time-series rows, 100 x 35 numbers by the end of the 2D hopper: 5.7 -> ~0.5 ms a
+            # checkpoint, and each checkpoint's are more)
+            return {key: list(obj)}
+        return {key: [sub(v, f"{path}[{i}]") for i, v in enumerate(obj)]}
     if is_parameters(obj):
         return {"$skip": type(obj).__name__}           # parameters: rebuilt from the case
     if hasattr(obj, "__dict__"):
