@@ -187,3 +187,32 @@ def test_restored_arrays_keep_the_types_the_kernels_were_compiled_for():
     restore(p, tree, arrays)
     assert p.radius is not radius and np.array_equal(p.radius, radius)
     assert not p.radius.flags.writeable and p.pos.flags.writeable and p.pos.flags.c_contiguous
+
+
+def test_rows_of_numbers_keep_their_tree_and_numpy_scalars_become_numbers():
+    """A list of plain numbers is taken as it is (``checkpoint._tree``'s short path): the tree is
+    the one item-by-item recursion gives, a NumPy scalar in a row still becomes a Python number
+    (JSON), and a row that holds an array still names it."""
+    import json
+
+    import numpy as np
+
+    from dumpflow.output import checkpoint
+
+    rows = [[0.0, 1, True, "a", None], [0.5, np.float64(0.25)], [np.int64(3)], (1.5, 2), [np.zeros(2)]]
+
+    def tree_of(state):
+        arrays = {}
+        return checkpoint.state_tree(state, arrays), arrays
+
+    short, short_arrays = tree_of({"rows": rows})
+    plain, checkpoint._PLAIN = checkpoint._PLAIN, ()
+    try:
+        long, long_arrays = tree_of({"rows": rows})
+    finally:
+        checkpoint._PLAIN = plain
+    assert json.dumps(short) == json.dumps(long)
+    assert list(short_arrays) == list(long_arrays) == ["s.rows[4][0]"]
+    rows_tree = short["$d"]["rows"]["$l"]
+    assert [type(v) for v in rows_tree[1]["$l"] + rows_tree[2]["$l"]] == [float, float, int]
+    assert short["$d"]["rows"]["$l"][0] == {"$l": [0.0, 1, True, "a", None]}

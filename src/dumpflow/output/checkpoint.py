@@ -100,8 +100,8 @@ def _tree(obj, arrays, path, _open):
         key = "$l" if isinstance(obj, list) else "$t"
         if all(type(v) in _PLAIN for v in obj):
             # numbers and strings are their own tree: the same tree, without a call for each (the
-            # time-series rows, 100 x 35 numbers by the end of the 2D hopper: 5.7 -> ~0.5 ms a
-            # checkpoint, and each checkpoint's are more)
+            # time-series rows, 30 numbers a row, more rows at each checkpoint: the 2D hopper's
+            # whole tree at 0.5 s 3.2 -> 1.9 ms; its rows' alone at 1.0 s were 5.7 ms before)
             return {key: list(obj)}
         return {key: [sub(v, f"{path}[{i}]") for i, v in enumerate(obj)]}
     if is_parameters(obj):
